@@ -1,0 +1,1 @@
+"""wave layer (see DESIGN.md)."""
