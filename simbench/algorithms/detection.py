@@ -1,0 +1,173 @@
+"""The paper's three scans (Section V-D) on a point cloud in the paper frame P.
+
+- surface (purple): points above the water plane within range;
+- underwater on raw depth (yellow) and on rectified depth (green): points below the
+  surface whose risk level (Algorithm 1) is not SAFE, i.e. DEADZONE or SEMISAFE.
+
+Each scan clusters its points into obstacles on a top-down occupancy grid (8-connected
+cells), which is how the paper draws the scans (Fig. 11, bottom right).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from .refraction import PAPER_N_WATER, rectify_depth
+from .risk import SafetyLevel, assess
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """One detected obstacle.
+
+    range_m: horizontal distance from the P origin to its nearest point (m).
+    bearing_rad: atan2(y, x) of its centroid in P (rad, positive to the right).
+    top_depth_m: depth of its shallowest point (m, P z; negative = height above water).
+    level: worst safety level of its points (surface obstacles are DEADZONE).
+    n_points: number of points; centroid: mean point in P (m).
+    """
+
+    label: int
+    range_m: float
+    bearing_rad: float
+    top_depth_m: float
+    level: SafetyLevel
+    n_points: int
+    centroid: tuple[float, float, float]
+
+
+@dataclass(frozen=True, eq=False)
+class Scan:
+    """One scan: its obstacles and, per input point, the obstacle label (-1 = none)."""
+
+    name: str
+    obstacles: tuple[Obstacle, ...]
+    labels: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Scans:
+    """The three scans of Section V-D."""
+
+    surface: Scan
+    underwater_raw: Scan
+    underwater_rectified: Scan
+
+    def __iter__(self):
+        return iter((self.surface, self.underwater_raw, self.underwater_rectified))
+
+
+@dataclass(frozen=True)
+class ScanParams:
+    """Scan settings. Lengths in m.
+
+    max_range: horizontal range limit of all scans; surface_margin: points higher than this
+    above the water are surface points, the rest are underwater (depth clipped at 0);
+    cell: top-down grid cell for clustering; min_points: smallest obstacle kept.
+    heave_range, draft_change, draft, safety_coefficient: Algorithm 1's R_h, D_change,
+    D_draft (USV-G: 6.5 cm) and S_c (the paper's case study: 2).
+    """
+
+    max_range: float = 3.0
+    surface_margin: float = 0.01
+    cell: float = 0.05
+    min_points: int = 20
+    heave_range: float = 0.0
+    draft_change: float = 0.0
+    draft: float = 0.065
+    safety_coefficient: float = 2.0
+
+    def __post_init__(self) -> None:
+        for name in ("max_range", "cell", "draft"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0 m, got {getattr(self, name)}")
+        if self.surface_margin < 0:
+            raise ValueError(f"surface_margin must be >= 0 m, got {self.surface_margin}")
+        if self.min_points < 1:
+            raise ValueError(f"min_points must be >= 1, got {self.min_points}")
+
+
+def _cluster(xy: np.ndarray, mask: np.ndarray, p: ScanParams) -> np.ndarray:
+    """Cluster labels (0.., -1 = none) of the masked points on a top-down grid."""
+    n = int(np.ceil(p.max_range / p.cell))
+    ij = np.floor(xy / p.cell).astype(np.int64) + n
+    ij = np.clip(ij, 0, 2 * n - 1)
+    grid = np.zeros((2 * n, 2 * n), bool)
+    grid[ij[mask, 0], ij[mask, 1]] = True
+    cells, _ = ndimage.label(grid, structure=np.ones((3, 3), bool))
+    labels = np.where(mask, cells[ij[:, 0], ij[:, 1]] - 1, -1)
+    counts = np.bincount(labels[labels >= 0], minlength=1)
+    small = np.flatnonzero(counts < p.min_points)
+    labels[np.isin(labels, small)] = -1
+    if not np.any(labels >= 0):
+        return labels
+    _, dense = np.unique(labels, return_inverse=True)
+    return np.where(labels >= 0, dense - (labels.min() < 0), -1)
+
+
+def _obstacles(points: np.ndarray, depth: np.ndarray, levels: np.ndarray,
+               labels: np.ndarray) -> tuple[Obstacle, ...]:
+    out = []
+    for k in range(labels.max() + 1 if labels.size else 0):
+        sel = labels == k
+        pts = points[sel]
+        c = pts.mean(axis=0)
+        out.append(Obstacle(
+            label=k,
+            range_m=float(np.hypot(pts[:, 0], pts[:, 1]).min()),
+            bearing_rad=float(np.arctan2(c[1], c[0])),
+            top_depth_m=float(depth[sel].min()),
+            level=SafetyLevel(int(levels[sel].min())),
+            n_points=int(sel.sum()),
+            centroid=(float(c[0]), float(c[1]), float(c[2])),
+        ))
+    return tuple(out)
+
+
+def _scan(name, points, depth, levels, mask, p, shape):
+    labels = _cluster(points[:, :2], mask, p)
+    return Scan(name, _obstacles(points, depth, levels, labels), labels.reshape(shape))
+
+
+def scan(points_p, h: float, *, rectified_depth=None, beta: float = 0.0,
+         n_water: float = PAPER_N_WATER, params: ScanParams = ScanParams()) -> Scans:
+    """The three scans of Section V-D.
+
+    points_p: measured (raw, refraction-distorted) points (..., 3) in the paper frame P (m),
+    NaN rows = invalid pixels, discarded as the paper does; h: camera height (m);
+    rectified_depth: corrected depth (...) per point (m), or None to apply Eq. 5 / Eq. 10
+    (``beta``, ``n_water``); params: ranges, clustering and Algorithm 1's constants.
+    Returns Scans(surface, underwater_raw, underwater_rectified); per-point labels keep
+    the input's leading shape (an (H, W) cloud gives (H, W) label images).
+    """
+    pts = np.asarray(points_p, float)
+    shape = pts.shape[:-1]
+    pts = pts.reshape(-1, 3)
+    valid = np.isfinite(pts).all(axis=1)
+    in_range = valid & (np.hypot(pts[:, 0], pts[:, 1]) <= params.max_range)
+    safe = np.where(valid[:, None], pts, 0.0)
+    above = in_range & (safe[:, 2] < -params.surface_margin)
+    below = in_range & ~above
+    raw_depth = np.maximum(safe[:, 2], 0.0)
+    if rectified_depth is None:
+        rect = rectify_depth(safe[:, 0], safe[:, 1], raw_depth, h, beta, n_water)
+    else:
+        rect = np.maximum(np.asarray(rectified_depth, float).reshape(-1), 0.0)
+    dead = np.full(len(pts), int(SafetyLevel.DEADZONE), np.int8)
+
+    def risky(depth):
+        lv = assess(depth, params.heave_range, params.draft_change, params.draft,
+                    params.safety_coefficient)
+        return lv, below & (lv >= 0) & (lv < SafetyLevel.SAFE)
+
+    raw_lv, raw_mask = risky(raw_depth)
+    rect_lv, rect_mask = risky(np.where(below, rect, np.nan))
+    return Scans(
+        surface=_scan("surface", safe, safe[:, 2], dead, above, params, shape),
+        underwater_raw=_scan("underwater_raw", safe, raw_depth, raw_lv, raw_mask, params, shape),
+        underwater_rectified=_scan("underwater_rectified", safe, rect, rect_lv, rect_mask,
+                                   params, shape),
+    )

@@ -1,0 +1,37 @@
+"""Eq. 1 and the SGBM matcher on a pair of known disparity."""
+
+import numpy as np
+import pytest
+
+from simbench.algorithms.stereo import depth_from_disparity, match
+
+
+def test_eq1_d435i_numbers():
+    # f = 446.8 px, B = 50 mm: a 40 px disparity is 0.5585 m away
+    assert depth_from_disparity(40.0, 0.05, 446.8) == pytest.approx(0.5585)
+
+
+def test_eq1_invalid_disparities_are_nan():
+    z = depth_from_disparity(np.array([np.nan, 0.0, -3.0, 10.0]), 0.05, 446.8)
+    assert np.isnan(z[:3]).all() and z[3] == pytest.approx(2.234)
+
+
+@pytest.mark.parametrize("kwargs, name", [({"baseline": 0.0, "focal_px": 400}, "baseline"),
+                                          ({"baseline": 0.05, "focal_px": -1}, "focal_px")])
+def test_eq1_bad_input(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        depth_from_disparity(10.0, **kwargs)
+
+
+def test_sgbm_recovers_a_known_shift():
+    pytest.importorskip("cv2")
+    rng = np.random.default_rng(3)
+    coarse = rng.integers(0, 256, (60, 110)).astype(np.uint8)
+    tex = np.kron(coarse, np.ones((4, 4), np.uint8))  # features of 4 px
+    shift = 23
+    left = tex[:, :320]
+    right = tex[:, shift:shift + 320]
+    disp = match(np.ascontiguousarray(left), np.ascontiguousarray(right))
+    inner = disp[20:-20, 150:-20]
+    assert np.isfinite(inner).mean() > 0.95
+    assert np.nanmedian(np.abs(inner - shift)) < 0.25
