@@ -7,12 +7,9 @@ Run ``python benchmarks/bench_heave.py``; ``run()`` returns the numbers for run_
 
 from __future__ import annotations
 
-import os
-import platform
-import time
-
 import numpy as np
 
+from _common import best, machine
 from simbench.algorithms.heave import HeaveTracker
 
 FS, WINDOW_S, MA = 250.0, 2.0, 5
@@ -32,28 +29,12 @@ def _per_update_s(samples: np.ndarray) -> float:
     for sample in samples[: tracker.window_samples]:
         tracker.update(sample)
     steady = [float(s) for s in samples[tracker.window_samples :]]
-    return _best(lambda: [tracker.update(s) for s in steady]) / len(steady)
+    return best(lambda: [tracker.update(s) for s in steady], REPEATS) / len(steady)
 
 
 def _per_rfft_s(window: np.ndarray) -> float:
     """Seconds per np.fft.rfft of the window, best of REPEATS."""
-    return _best(lambda: [np.fft.rfft(window) for _ in range(BASELINE_CALLS)]) / BASELINE_CALLS
-
-
-def _best(work) -> float:
-    """Shortest wall time of REPEATS runs of work(), s."""
-    times = []
-    for _ in range(REPEATS):
-        start = time.perf_counter()
-        work()
-        times.append(time.perf_counter() - start)
-    return min(times)
-
-
-def machine() -> str:
-    """Processor, core count and numpy version of this run."""
-    cpu = platform.processor() or platform.machine()
-    return f"{cpu}, {os.cpu_count()} cores, numpy {np.__version__}"
+    return best(lambda: [np.fft.rfft(window) for _ in range(BASELINE_CALLS)], REPEATS) / BASELINE_CALLS
 
 
 def run() -> dict:

@@ -7,28 +7,14 @@ of the trigonometry alone. Ratios, not seconds, are comparable across machines.
 
 from __future__ import annotations
 
-import os
-import platform
-import time
-
 import numpy as np
 
+from _common import best, machine
 from simbench.wave import Spectrum, WaveField
 
 N_GRID = 256
 N_COMPONENTS = 128
 REPEATS = 7
-
-
-def _best_of(fn, repeats: int = REPEATS) -> float:
-    """Minimum wall time (s) of `repeats` calls after one warm-up call."""
-    fn()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def _setup() -> tuple[WaveField, np.ndarray, np.ndarray, np.ndarray]:
@@ -46,16 +32,10 @@ def run() -> dict:
     """Time elevation on the grid and the np.cos baseline; {'name', 'seconds', 'baseline_s', 'ratio'}."""
     field, x, y, phases = _setup()
     out = np.empty_like(phases)
-    seconds = _best_of(lambda: field.elevation(x, y, 3.0))
-    baseline = _best_of(lambda: np.cos(phases, out=out))
+    seconds = best(lambda: field.elevation(x, y, 3.0), REPEATS)
+    baseline = best(lambda: np.cos(phases, out=out), REPEATS)
     return {"name": f"wave.elevation {N_GRID}x{N_GRID} x {N_COMPONENTS} components",
             "seconds": seconds, "baseline_s": baseline, "ratio": seconds / baseline}
-
-
-def machine() -> str:
-    """The machine the numbers came from: processor, CPU count, numpy version."""
-    processor = platform.processor() or platform.machine()
-    return f"processor={processor!r} cpus={os.cpu_count()} numpy={np.__version__}"
 
 
 if __name__ == "__main__":

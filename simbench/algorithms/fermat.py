@@ -15,12 +15,12 @@ from .surface import FlatSurface, WaterSurface
 _MAX_ITER = 100
 
 
-def _snell_residual(q, D, hc, d, n):
-    """sin(theta_air) - n sin(theta_water) and its derivative in q (flat water, m)."""
-    ra, rw = np.hypot(q, hc), np.hypot(D - q, d)
-    g = q / ra - n * (D - q) / rw
-    dg = hc**2 / ra**3 + n * d**2 / rw**3
-    return g, dg
+def _offset_residual(u, D, hc, d, n):
+    """F(u) = hc tan(theta) + d tan(phi) - D for u = sin(phi), and dF/du (flat water, m)."""
+    ca, cw = np.sqrt(1.0 - (n * u) ** 2), np.sqrt(1.0 - u * u)
+    f = hc * n * u / ca + d * u / cw - D
+    df = hc * n / ca**3 + d / cw**3
+    return f, df
 
 
 def flat_crossing_distance(D, hc, d, n):
@@ -28,23 +28,36 @@ def flat_crossing_distance(D, hc, d, n):
 
     D: horizontal camera-to-point distance (m); hc: camera height above the water (m);
     d: point depth below the water (m, > 0); n: refractive index of water.
-    Exact to rounding: Newton kept inside the bracket [0, D] (g is increasing in q).
+    Solves hc tan(theta) + d tan(phi) = D with sin(theta) = n sin(phi) for u = sin(phi):
+    F(u) is increasing and convex, so Newton started where F >= 0 descends monotonically
+    to the root (no bracketing needed, also at grazing incidence). Iterates only on the
+    points not yet converged.
     """
     D, hc, d = np.broadcast_arrays(*(np.asarray(a, float) for a in (D, hc, d)))
-    lo, hi = np.zeros_like(D), D.copy()
-    q = D * hc / (hc + d / n)  # paraxial start
+    shape = D.shape
+    D, hc, d = D.ravel(), hc.ravel(), d.ravel()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.minimum.reduce([D / (n * np.hypot(hc, D)), D / np.hypot(d, D), D / (hc * n + d)])
+    act = np.flatnonzero(np.isfinite(u) & (D > 0) & (d > 0))
     for _ in range(_MAX_ITER):
-        g, dg = _snell_residual(q, D, hc, d, n)
-        lo, hi = np.where(g < 0, q, lo), np.where(g > 0, q, hi)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            q_new = q - g / dg
-        outside = ~((q_new > lo) & (q_new < hi))
-        q_new = np.where(outside, 0.5 * (lo + hi), q_new)
-        done = np.abs(q_new - q) <= 4 * np.finfo(float).eps * np.maximum(D, 1e-300)
-        q = q_new
-        if np.all(done | ~np.isfinite(q)):
+        if act.size == 0:
             break
-    return q
+        ua = u[act]
+        f, df = _offset_residual(ua, D[act], hc[act], d[act], n)
+        u_new = np.maximum(ua - f / df, 0.0)
+        u[act] = u_new
+        act = act[~(ua - u_new <= 4 * np.finfo(float).eps * ua)]
+    return _distance_from_angle(u, D, hc, d, n).reshape(shape)
+
+
+def _distance_from_angle(u, D, hc, d, n):
+    """q from sin(phi): the air leg hc tan(theta) or D - d tan(phi), whichever is less
+    sensitive to rounding in u."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ca, cw = np.sqrt(1.0 - (n * u) ** 2), np.sqrt(1.0 - u * u)
+        air = hc * n / ca**3 <= d / cw**3
+        q = np.where(air, hc * n * u / ca, D - d * u / cw)
+    return np.where(D > 0, q, 0.0)
 
 
 def _flat_crossing(c, s, n, level):

@@ -49,13 +49,27 @@ def rectify_depth(x, y, z_apparent, h, beta=0.0, n_water=PAPER_N_WATER):
     (z' <= 0) are not seen through water and are returned unchanged.
     """
     _check_h_n(h, n_water)
-    z = np.asarray(z_apparent, float)
-    r = np.hypot(np.asarray(x, float), np.asarray(y, float)) - h * np.sin(beta)
-    H = h * np.cos(beta) + z
+    shape = np.broadcast_shapes(*(np.shape(a) for a in (x, y, z_apparent, h, beta)))
+    x, y, z = (np.broadcast_to(np.asarray(a, float), shape).reshape(-1)
+               for a in (x, y, z_apparent))
     n2 = float(n_water) ** 2
+    if np.ndim(h) == 0 and np.ndim(beta) == 0 and beta == 0:
+        r2 = x * x
+        r2 += y * y
+        H = z + h
+    else:
+        h, beta = (np.broadcast_to(a, shape).reshape(-1) for a in (h, beta))
+        r = np.hypot(x, y) - h * np.sin(beta)
+        r2, H = r * r, h * np.cos(beta) + z
     with np.errstate(invalid="ignore", divide="ignore"):
-        true = z * np.sqrt(n2 * H * H + (n2 - 1.0) * r * r) / H
-    out = np.where(z > 0, true, z)
+        r2 *= n2 - 1.0
+        root = H * H
+        root *= n2
+        root += r2
+        np.sqrt(root, out=root)
+        root *= z
+        root /= H
+    out = np.where(z > 0, root, z).reshape(shape)
     return out[()] if out.ndim == 0 else out
 
 
@@ -105,23 +119,32 @@ def _right_column(s, rig, n_water, surface):
 
 
 def _solve_along_ray(origin, direction, target_u, s0, rig, n_water, surface, tol=1e-12):
-    """Distance s (m) along the refracted left ray where the right camera sees column
-    ``target_u``. Newton with a finite-difference slope, kept in the bracket (0, inf)."""
-    lo, hi = np.zeros_like(s0), np.full_like(s0, np.inf)
+    """Distance s (m) along the refracted left rays (N, 3) where the right camera sees column
+    ``target_u``. Newton with a finite-difference slope, kept in the bracket (0, inf), on the
+    rays not yet converged; NaN where it does not converge."""
     s = np.where(np.isfinite(s0) & (s0 > 0), s0, 0.1)
+    lo, hi = np.zeros_like(s), np.full_like(s, np.inf)
+    done = np.zeros(s.shape, bool)
+    act = np.flatnonzero(np.isfinite(target_u))
     for _ in range(60):
-        f = _right_column(origin + s[..., None] * direction, rig, n_water, surface) - target_u
-        lo, hi = np.where(f < 0, s, lo), np.where(f > 0, s, hi)
-        ds = 1e-7 * np.maximum(s, 1e-3)
-        f2 = _right_column(origin + (s + ds)[..., None] * direction, rig, n_water, surface)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s_new = s - f * ds / (f2 - target_u - f)
-        fallback = np.where(np.isinf(hi), 2.0 * s, 0.5 * (lo + hi))
-        s_new = np.where((s_new > lo) & (s_new < hi), s_new, fallback)
-        step, s = np.abs(s_new - s), s_new
-        if np.all(~(step > tol)):
+        if act.size == 0:
             break
-    return np.where(step <= 1e3 * tol, s, np.nan)
+        o, d, sa, ta = origin[act], direction[act], s[act], target_u[act]
+        ds = 1e-7 * np.maximum(sa, 1e-3)
+        both = np.concatenate([sa, sa + ds])
+        cols = _right_column(np.concatenate([o, o]) + both[:, None] * np.concatenate([d, d]),
+                             rig, n_water, surface)
+        f, f2 = cols[: act.size] - ta, cols[act.size:] - ta
+        la, ha = np.where(f < 0, sa, lo[act]), np.where(f > 0, sa, hi[act])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s_new = sa - f * ds / (f2 - f)
+        fallback = np.where(np.isinf(ha), 2.0 * sa, 0.5 * (la + ha))
+        s_new = np.where((s_new > la) & (s_new < ha), s_new, fallback)
+        s[act], lo[act], hi[act] = s_new, la, ha
+        conv = np.abs(s_new - sa) <= tol
+        done[act[conv]] = True
+        act = act[~conv]
+    return np.where(done, s, np.nan)
 
 
 def rectify_exact(apparent_points_w, rig: StereoRig, n_water: float = N_WATER,

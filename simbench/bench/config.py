@@ -1,0 +1,140 @@
+"""Experiment configs: TOML files parsed into frozen, validated pydantic models.
+
+Every model can be written back out fully resolved (``simbench config show``). A bad value
+becomes one ``ConfigError`` line naming the field and what is allowed.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Annotated, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from simbench.errors import ConfigError
+
+
+class Frozen(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class Linspace(Frozen):
+    """``num`` evenly spaced values from ``start`` to ``stop`` (inclusive)."""
+
+    start: float
+    stop: float
+    num: int = Field(ge=1, le=2000)
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.stop < self.start:
+            raise ValueError(f"stop ({self.stop}) must be >= start ({self.start})")
+        return self
+
+    def values(self):
+        import numpy as np
+
+        return np.linspace(self.start, self.stop, self.num)
+
+
+class Eq5ErrorGrid(Frozen):
+    """The beyond-the-paper grid: where does Eq. 5 break down for a real stereo pair?"""
+
+    camera_height_m: float = Field(0.085, gt=0.0, le=5.0)
+    n_water: float = Field(1.333, gt=1.0, le=2.0)
+    pitches_deg: tuple[float, ...] = Field((0.0, 15.0, 30.0, 45.0), min_length=1)
+    range_m: Linspace = Linspace(start=0.1, stop=1.5, num=29)
+    bearing_deg: Linspace = Linspace(start=0.0, stop=43.5, num=16)
+    depth_m: Linspace = Linspace(start=0.05, stop=0.5, num=19)
+    threshold: float = Field(0.05, gt=0.0, lt=1.0, description="relative error called a breakdown")
+
+    @model_validator(mode="after")
+    def _ranges(self):
+        for p in self.pitches_deg:
+            if not -10.0 <= p <= 80.0:
+                raise ValueError(f"pitches_deg values must be in [-10, 80] deg, got {p}")
+        if self.range_m.start <= 0 or self.depth_m.start <= 0:
+            raise ValueError("range_m and depth_m must start > 0 m")
+        if not (0.0 <= self.bearing_deg.start and self.bearing_deg.stop <= 89.0):
+            raise ValueError("bearing_deg must lie in [0, 89] deg")
+        return self
+
+
+class PaperReplication(Frozen):
+    """The paper's own tables and figures recomputed from its published numbers."""
+
+    kind: Literal["paper_replication"] = "paper_replication"
+    name: str = "paper_replication"
+    seed: int = Field(0, ge=0, description="unused (no randomness), recorded for uniformity")
+    fig10_beta_deg: Linspace = Linspace(start=1.0, stop=30.0, num=30)
+    eq5_error: Eq5ErrorGrid = Eq5ErrorGrid()
+
+
+KINDS = ("paper_replication",)
+Experiment = Annotated[Union[PaperReplication], Field(discriminator="kind")]
+
+
+class _Root(Frozen):
+    experiment: Experiment
+
+
+def _format(err: ValidationError) -> str:
+    first = err.errors()[0]
+    loc = [str(p) for p in first["loc"][1:] if not str(p).startswith("function-")]
+    if loc and loc[0] in KINDS:
+        loc = loc[1:]  # the discriminated union's tag
+    if first["type"].startswith("union_tag"):
+        loc = ["kind"]
+    where = ".".join(loc)
+    more = f" (+{err.error_count() - 1} more)" if err.error_count() > 1 else ""
+    got = first.get("input")
+    got = "" if isinstance(got, dict) else f", got {got!r}"
+    return f"{where or 'experiment'}: {first['msg']}{got}{more}"
+
+
+def parse_experiment(data: dict) -> PaperReplication:
+    """A validated experiment model from a dict (the parsed TOML)."""
+    data = dict(data)
+    data.setdefault("kind", "paper_replication")
+    try:
+        return _Root(experiment=data).experiment
+    except ValidationError as err:
+        raise ConfigError(_format(err)) from None
+
+
+def load_experiment(path: Path | str) -> PaperReplication:
+    """Parse an experiment TOML file; ConfigError on a missing file, bad TOML or bad value."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"experiment file not found: {path}")
+    try:
+        data = tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path}: not valid TOML ({err})") from None
+    return parse_experiment(data)
+
+
+def dump_toml(model: BaseModel) -> str:
+    """The fully resolved model as TOML text (tables for nested models)."""
+    return _toml_table(model.model_dump(mode="json"), [])
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    return repr(v)
+
+
+def _toml_table(d: dict, prefix: list[str]) -> str:
+    scalars = [f"{k} = {_toml_value(v)}" for k, v in d.items() if not isinstance(v, dict)]
+    out = ("[" + ".".join(prefix) + "]\n" if prefix and scalars else "") + "\n".join(scalars)
+    out += "\n" if scalars else ""
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out += "\n" + _toml_table(v, prefix + [k])
+    return out

@@ -1,0 +1,71 @@
+"""Writing results without ever leaving a half-written file: temp file + rename."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Iterable, Sequence
+
+
+def atomic_write_bytes(path: Path | str, data: bytes) -> Path:
+    """Write ``data`` to ``path`` via a temp file in the same folder and an atomic rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def atomic_write_text(path: Path | str, text: str) -> Path:
+    return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def write_json(path: Path | str, obj) -> Path:
+    """Deterministic JSON (sorted keys, fixed float repr) written atomically."""
+    return atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=True, allow_nan=True) + "\n")
+
+
+def csv_text(header: Sequence[str], rows: Iterable[Sequence]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def markdown_table(header: Sequence[str], rows: Iterable[Sequence], caption: str = "") -> str:
+    lines = ["| " + " | ".join(map(str, header)) + " |",
+             "|" + "|".join("---" for _ in header) + "|"]
+    lines += ["| " + " | ".join(map(str, r)) + " |" for r in rows]
+    return (f"{caption}\n\n" if caption else "") + "\n".join(lines) + "\n"
+
+
+def write_table(out_dir: Path | str, name: str, header: Sequence[str], rows: Sequence[Sequence],
+                caption: str = "") -> tuple[Path, Path]:
+    """``tables/<name>.csv`` and ``tables/<name>.md`` (the caption goes in the Markdown)."""
+    out = Path(out_dir) / "tables"
+    rows = [list(r) for r in rows]
+    return (atomic_write_text(out / f"{name}.csv", csv_text(header, rows)),
+            atomic_write_text(out / f"{name}.md", markdown_table(header, rows, caption)))
+
+
+def save_figure(fig, path: Path | str, dpi: int = 120) -> Path:
+    """Save a matplotlib figure as PNG atomically (deterministic metadata) and close it."""
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None}, bbox_inches="tight")
+    plt.close(fig)
+    return atomic_write_bytes(path, buf.getvalue())

@@ -1,0 +1,122 @@
+"""The ``simbench`` command.
+
+Bad input (an invalid config value, a missing file, an unwritable output) prints one line
+naming what is wrong and exits with code 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+from simbench.errors import ConfigError
+
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """A problem with what the user asked for; printed as one line, exit code 2."""
+
+
+def _writable_dir(path: str) -> Path:
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise UsageError(f"--out: cannot create {out}: {err.strerror}") from None
+    if not os.access(out, os.W_OK):
+        raise UsageError(f"--out: {out} is not writable")
+    return out
+
+
+def _need(extra: str):
+    def wrap(fn):
+        def inner(args):
+            try:
+                return fn(args)
+            except ModuleNotFoundError as err:
+                raise UsageError(f"missing dependency {err.name!r}: pip install 'simbench[{extra}]'") from None
+        return inner
+    return wrap
+
+
+@_need("bench")
+def cmd_replicate(args) -> int:
+    from simbench.bench.config import PaperReplication
+    from simbench.bench.replication_report import run_replication
+
+    out = _writable_dir(args.out)
+    summary = run_replication(PaperReplication(), out)
+    _print_replication(summary, out)
+    return 0
+
+
+def _print_replication(summary: dict, out: Path) -> None:
+    t2 = summary["table2"]
+    print(f"Table II averages: raw {t2['raw_average_pct']} %, rectified {t2['rect_average_pct']} % "
+          f"(abstract: {t2['abstract']['raw_pct']} / {t2['abstract']['rect_pct']} %)")
+    r = summary["ranges"]
+    print(f"Recovered ranges {r['min_cm']:.2f}-{r['max_cm']:.2f} cm (paper {r['stated_cm']})")
+    t4 = summary["table4"]
+    print(f"Table IV max cell difference {t4['max_abs_diff_cm_sign_flipped']:.3f} cm with beta's sign "
+          f"flipped ({t4['max_abs_diff_cm_as_printed']:.2f} cm as printed)")
+    print(f"Report: {out / 'report.md'}")
+
+
+@_need("bench")
+def cmd_run(args) -> int:
+    from simbench.bench.config import load_experiment
+    from simbench.bench.replication_report import run_replication
+
+    cfg = load_experiment(args.experiment)
+    out = _writable_dir(args.out)
+    summary = run_replication(cfg, out)
+    _print_replication(summary, out)
+    return 0
+
+
+@_need("bench")
+def cmd_config_show(args) -> int:
+    from simbench.bench.config import dump_toml, load_experiment
+
+    print(dump_toml(load_experiment(args.experiment)), end="")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="simbench", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    rp = sub.add_parser("replicate-paper", help="recompute the paper's tables and figures")
+    rp.add_argument("--out", required=True, help="output folder")
+    rp.set_defaults(func=cmd_replicate)
+    run = sub.add_parser("run", help="run an experiment file (experiments/*.toml)")
+    run.add_argument("experiment")
+    run.add_argument("--out", required=True)
+    run.set_defaults(func=cmd_run)
+    cfg = sub.add_parser("config", help="inspect experiment configs")
+    cfg_sub = cfg.add_subparsers(dest="config_command", required=True)
+    show = cfg_sub.add_parser("show", help="print an experiment fully resolved")
+    show.add_argument("experiment")
+    show.set_defaults(func=cmd_config_show)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except UsageError as err:
+        print(f"simbench: error: {err}", file=sys.stderr)
+        return EXIT_USAGE
+    except ConfigError as err:
+        print(f"simbench: error: {str(err).splitlines()[0]}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("simbench: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

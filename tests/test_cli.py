@@ -1,0 +1,91 @@
+"""The simbench command: outputs, and one-line errors with exit code 2 for bad input."""
+
+import subprocess
+import sys
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from simbench.bench.config import PaperReplication, dump_toml, load_experiment, parse_experiment
+from simbench.cli import main
+from simbench.errors import ConfigError
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "simbench.cli", *args], capture_output=True,
+                          text=True, timeout=300)
+
+
+def test_shipped_experiment_parses_and_round_trips(tmp_path):
+    cfg = load_experiment("experiments/paper_replication.toml")
+    assert cfg == PaperReplication()
+    again = tmp_path / "again.toml"
+    again.write_text(dump_toml(cfg))
+    assert load_experiment(again) == cfg
+
+
+def test_config_show_prints_resolved_toml(capsys):
+    assert main(["config", "show", "experiments/paper_replication.toml"]) == 0
+    out = capsys.readouterr().out
+    assert 'kind = "paper_replication"' in out and "[eq5_error.range_m]" in out
+
+
+@pytest.mark.parametrize("toml, field", [
+    ("kind = 'nope'", "kind"),
+    ("[eq5_error]\ncamera_height_m = -1.0", "eq5_error.camera_height_m"),
+    ("[eq5_error]\npitches_deg = [95.0]", "pitches_deg"),
+    ("[eq5_error.range_m]\nstart = 1.0\nstop = 0.5\nnum = 3", "stop"),
+    ("unknown_field = 3", "unknown_field"),
+    ("seed = -4", "seed"),
+])
+def test_bad_config_is_one_line_exit_2(tmp_path, toml, field):
+    path = tmp_path / "bad.toml"
+    path.write_text(toml)
+    res = run_cli("run", str(path), "--out", str(tmp_path / "out"))
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and field in lines[0] and "Traceback" not in res.stderr
+
+
+def test_missing_file_and_bad_toml_exit_2(tmp_path):
+    res = run_cli("config", "show", str(tmp_path / "missing.toml"))
+    assert res.returncode == 2 and "not found" in res.stderr
+    bad = tmp_path / "bad.toml"
+    bad.write_text("this is = = not toml")
+    res = run_cli("config", "show", str(bad))
+    assert res.returncode == 2 and "TOML" in res.stderr and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_unwritable_output_exit_2(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    res = run_cli("replicate-paper", "--out", str(blocker / "sub"))
+    assert res.returncode == 2 and "--out" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_replicate_paper_cli_writes_report(tmp_path):
+    res = run_cli("replicate-paper", "--out", str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    assert "Report:" in res.stdout and (tmp_path / "report.md").is_file()
+    assert (tmp_path / "summary.json").is_file()
+
+
+values = st.one_of(st.integers(-10**6, 10**6), st.floats(allow_nan=True), st.text(max_size=5),
+                   st.lists(st.floats(-1e3, 1e3), max_size=3), st.none(), st.booleans())
+
+
+@settings(max_examples=150, deadline=None)
+@given(data=st.dictionaries(st.sampled_from(["seed", "name", "kind", "fig10_beta_deg", "eq5_error",
+                                             "bogus"]), values, max_size=3),
+       grid=st.dictionaries(st.sampled_from(["camera_height_m", "n_water", "pitches_deg",
+                                             "threshold", "range_m"]), values, max_size=3))
+def test_random_configs_validate_or_raise_config_error(data, grid):
+    if grid:
+        data = {**data, "eq5_error": grid}
+    try:
+        cfg = parse_experiment(data)
+    except ConfigError as err:
+        assert "\n" not in str(err)
+    else:
+        assert isinstance(cfg, PaperReplication)
