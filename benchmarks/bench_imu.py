@@ -1,0 +1,73 @@
+"""Cost of ImuModel.sample on 60 s of 1 kHz truth, as a ratio to one np.interp in the same run.
+
+The truth is a hull heaving at 1 Hz and rolling at 0.7 Hz (60 000 rows); sample() makes both
+streams (accelerometer 250 Hz, gyroscope 400 Hz) with every default noise term and a 2.5 Hz
+vibration. The baseline is ``np.interp`` of one axis of the same truth onto the 15 000
+accelerometer instants, the least any resampler does. Ratios, not seconds, compare machines.
+Run ``python benchmarks/bench_imu.py``; ``run()`` returns the numbers.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from simbench.scenes.imu import ImuModel, ImuNoise, Vibration
+
+PHYSICS_HZ, DURATION_S, REPEATS = 1000.0, 60.0, 7
+G = 9.80665
+
+
+def _truth() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """t (s), specific force (m/s^2) and angular rate (rad/s) in the z-up site frame, 1 kHz."""
+    t = np.arange(round(DURATION_S * PHYSICS_HZ)) / PHYSICS_HZ
+    heave = 0.02 * (2 * np.pi) ** 2 * np.sin(2 * np.pi * t)
+    f = np.column_stack([0.1 * np.cos(t), 0.05 * np.sin(t), G + heave])
+    roll_rate = np.radians(4.0) * 2 * np.pi * 0.7 * np.cos(2 * np.pi * 0.7 * t)
+    w = np.column_stack([roll_rate, 0.5 * roll_rate, np.full_like(t, 0.01)])
+    return t, f, w
+
+
+def _best(work, repeats: int = REPEATS) -> float:
+    """Shortest wall time of `repeats` calls of work() after one warm-up call, s."""
+    work()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        work()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def machine() -> str:
+    """Architecture, core count and numpy version of this run."""
+    return f"{platform.machine()}, {os.cpu_count()} cores, numpy {np.__version__}"
+
+
+def run() -> dict:
+    """{'name', 'machine', 'sample_s', 'baseline_s', 'ratio'}: sample() cost over np.interp's."""
+    t, f, w = _truth()
+    model = ImuModel(replace(ImuNoise(), vibration=Vibration(rms=0.05)))
+    sample_s = _best(lambda: model.sample(t, f, w, seed=0))
+    instants = np.arange(np.floor(t[-1] * model.accel_hz) + 1) / model.accel_hz
+    baseline_s = _best(lambda: np.interp(instants, t, f[:, 0]), repeats=5 * REPEATS)
+    return {
+        "name": "imu_sample_60s_1khz",
+        "machine": machine(),
+        "sample_s": sample_s,
+        "baseline_s": baseline_s,
+        "ratio": sample_s / baseline_s,
+    }
+
+
+if __name__ == "__main__":
+    result = run()
+    print(f"machine: {result['machine']}")
+    print(
+        f"{result['name']}: {result['sample_s'] * 1e3:.2f} ms, "
+        f"np.interp one axis {result['baseline_s'] * 1e3:.3f} ms, ratio {result['ratio']:.1f}"
+    )
