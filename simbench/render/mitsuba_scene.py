@@ -1,0 +1,147 @@
+"""Building the Mitsuba scene: meshes from arrays, textured Lambertian obstacles and seabed,
+the water surface as a smooth dielectric (with an absorbing interior medium for ``path``),
+the sky environment, and the two D435i sensors.
+
+Mitsuba is imported through ``variant.mitsuba()`` only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from simbench.algorithms.camera import PinholeCamera, StereoRig
+
+from .meshes import MeshArrays
+from .sky import ENVMAP_TO_WORLD, Sky
+
+_SPECTRAL = None
+
+
+@dataclass(frozen=True)
+class WaterOptics:
+    """Optical water properties.
+
+    ior: refractive index; absorption: Beer-Lambert coefficient per RGB channel (1/m,
+    clear fresh water is strongest in red); turbidity: extra grey extinction (1/m), treated
+    as absorption (no scattering).
+    """
+
+    ior: float = 1.333
+    absorption: tuple[float, float, float] = (0.45, 0.07, 0.04)
+    turbidity: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not 1.0 < self.ior < 2.0:
+            raise ValueError(f"ior must be in (1, 2), got {self.ior}")
+        if min(self.absorption) < 0 or self.turbidity < 0:
+            raise ValueError("absorption and turbidity must be >= 0 1/m")
+
+    @property
+    def sigma(self) -> np.ndarray:
+        """Total extinction per channel (1/m)."""
+        return np.asarray(self.absorption) + self.turbidity
+
+
+@dataclass(frozen=True, eq=False)
+class SceneParts:
+    """What goes into one frame's scene: meshes (W, m) with their albedo textures.
+
+    obstacles: (obj_id, mesh, texture (H, W) in [0, 1], mean albedo) per obstacle;
+    seabed: (mesh, texture, albedo); water: the surface mesh; tex_scale_m: metres per
+    texture pixel used for the UVs (for the record).
+    """
+
+    obstacles: tuple
+    seabed: tuple
+    water: MeshArrays
+    sky: Sky = field(default_factory=Sky)
+    optics: WaterOptics = field(default_factory=WaterOptics)
+
+
+@dataclass(frozen=True, eq=False)
+class BuiltScene:
+    """A loaded Mitsuba scene plus the map from Mitsuba shape ids to our object ids."""
+
+    scene: object
+    shape_obj_ids: dict
+    water_shape_id: int
+    variant: str
+    integrator: str
+
+
+def _mesh(mi, name: str, m: MeshArrays, bsdf: dict, interior: dict | None = None):
+    import drjit as dr
+
+    props = mi.Properties()
+    props["bsdf"] = mi.load_dict(bsdf)
+    if interior is not None:
+        props["interior"] = mi.load_dict(interior)
+    mesh = mi.Mesh(name, vertex_count=len(m.vertices), face_count=len(m.faces),
+                   has_vertex_normals=True, has_vertex_texcoords=True, props=props)
+    p = mi.traverse(mesh)
+    p["vertex_positions"] = dr.ravel(mi.Point3f(m.vertices.T.astype(np.float32)))
+    p["faces"] = dr.ravel(mi.Vector3u(m.faces.T.astype(np.uint32)))
+    p["vertex_normals"] = dr.ravel(mi.Normal3f(m.normals.T.astype(np.float32)))
+    p["vertex_texcoords"] = dr.ravel(mi.Point2f(m.uv.T.astype(np.float32)))
+    p.update()
+    return mesh
+
+
+def _diffuse(mi, texture: np.ndarray, albedo: float) -> dict:
+    """Lambertian BSDF whose reflectance is ``albedo`` modulated by the texture (grey)."""
+    tex = np.clip(albedo * (0.35 + 1.3 * texture), 0.02, 0.95).astype(np.float32)
+    bitmap = mi.Bitmap(np.repeat(tex[..., None], 3, axis=2))
+    return {"type": "diffuse", "reflectance": {"type": "bitmap", "bitmap": bitmap,
+                                                "filter_type": "bilinear", "wrap_mode": "repeat",
+                                                "raw": True}}
+
+
+def sensor_dict(mi, cam: PinholeCamera, spp: int, seed: int) -> dict:
+    """Mitsuba perspective sensor matching a PinholeCamera (square pixels, centred principal
+    point: cx = (W - 1) / 2 in our pixel-centre convention is Mitsuba's default centre)."""
+    if abs(cam.cx - (cam.width - 1) / 2) > 1e-9 or abs(cam.cy - (cam.height - 1) / 2) > 1e-9:
+        raise ValueError("only a centred principal point is supported by the renderer")
+    if abs(cam.fx - cam.fy) > 1e-9:
+        raise ValueError("only square pixels (fx == fy) are supported by the renderer")
+    fov = float(np.degrees(2.0 * np.arctan(cam.width / 2.0 / cam.fx)))
+    c, z, y = cam.center, cam.rotation[:, 2], cam.rotation[:, 1]
+    world = mi.ScalarTransform4f().look_at(origin=c.tolist(), target=(c + z).tolist(),
+                                           up=(-y).tolist())
+    return {"type": "perspective", "fov": fov, "fov_axis": "x", "to_world": world,
+            "near_clip": 1e-3, "far_clip": 1e3,
+            "sampler": {"type": "independent", "sample_count": int(spp), "seed": int(seed)},
+            "film": {"type": "hdrfilm", "width": cam.width, "height": cam.height,
+                     "rfilter": {"type": "box"}, "pixel_format": "rgb"}}
+
+
+def build_scene(mi, parts: SceneParts, rig: StereoRig, integrator: dict, spp: int = 4,
+                seed: int = 0) -> BuiltScene:
+    """Load the scene with the left (sensor 0) and right (sensor 1) cameras of ``rig``."""
+    sigma = parts.optics.sigma
+    medium = {"type": "homogeneous", "albedo": {"type": "rgb", "value": [0.0, 0.0, 0.0]},
+              "sigma_t": {"type": "rgb", "value": [float(s) for s in np.maximum(sigma, 1e-6)]},
+              "scale": 1.0}
+    water_bsdf = {"type": "dielectric", "int_ior": parts.optics.ior, "ext_ior": 1.0}
+    shapes = {"water": _mesh(mi, "water", parts.water, water_bsdf, medium)}
+    mesh, tex, albedo = parts.seabed
+    shapes["seabed"] = _mesh(mi, "seabed", mesh, _diffuse(mi, tex, albedo))
+    ids = {}
+    for obj_id, mesh, tex, albedo in parts.obstacles:
+        shapes[f"obj_{obj_id}"] = _mesh(mi, f"obj_{obj_id}", mesh, _diffuse(mi, tex, albedo))
+    scene_dict = {"type": "scene", "integrator": integrator,
+                  "sky": {"type": "envmap", "bitmap": mi.Bitmap(parts.sky.bitmap()),
+                          "to_world": mi.ScalarTransform4f(ENVMAP_TO_WORLD.tolist())},
+                  "left": sensor_dict(mi, rig.left, spp, seed),
+                  "right": sensor_dict(mi, rig.right, spp, seed + 1), **shapes}
+    scene = mi.load_dict(scene_dict)
+    import drjit as dr
+
+    for shape in scene.shapes():
+        sid = int(np.array(dr.reinterpret_array(mi.UInt32, mi.ShapePtr(shape)))[0])
+        name = shape.id()
+        ids[sid] = int(name[4:]) if name.startswith("obj_") else 0
+        if name == "water":
+            water_id = sid
+    return BuiltScene(scene, ids, water_id, mi.variant(), integrator["type"])

@@ -1,0 +1,53 @@
+"""From a layout (and a wave field at a time) to the meshes and textures of one frame."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from simbench.scenes.layout import Layout
+
+from .meshes import obstacle_mesh, seabed_mesh, water_mesh, water_spacing
+from .mitsuba_scene import SceneParts, WaterOptics
+from .sky import Sky
+from .textures import albedo_texture
+
+FLAT_WATER_SPACING_M = 0.25
+
+
+@lru_cache(maxsize=64)
+def _texture(seed: int, size_px: int) -> np.ndarray:
+    tex = albedo_texture(seed, size_px)
+    tex.setflags(write=False)
+    return tex
+
+
+def scene_parts(layout: Layout, wave=None, t: float = 0.0, sky: Sky = Sky(),
+                optics: WaterOptics = WaterOptics(), texture_px: int = 1024,
+                max_water_vertices: int = 400_000) -> SceneParts:
+    """Meshes (W, m) and textures for ``layout`` with the water of ``wave`` at time ``t`` (s)
+    (flat water when None; mesh spacing <= shortest wavelength / 15, capped in vertices)."""
+    obstacles = tuple((o.obj_id, obstacle_mesh(o, texture_px=texture_px),
+                       _texture(o.texture_seed, texture_px), o.albedo) for o in layout.obstacles)
+    seabed = (seabed_mesh(layout, texture_px=texture_px),
+              _texture(layout.seabed_texture_seed, texture_px), layout.seabed_albedo)
+    if wave is None:
+        spacing = FLAT_WATER_SPACING_M
+    else:
+        spacing = water_spacing(wave, layout.extent, max_vertices=max_water_vertices).spacing
+    water = water_mesh(wave, t, layout.extent, spacing, texture_px=texture_px)
+    return SceneParts(obstacles, seabed, water, sky, optics)
+
+
+class FrozenSurface:
+    """A wave field frozen at time t, as the height field the refraction code expects."""
+
+    def __init__(self, wave, t: float):
+        self.wave, self.t = wave, float(t)
+
+    def elevation(self, x, y):
+        return self.wave.elevation(x, y, self.t)
+
+    def slope(self, x, y):
+        return self.wave.slope(x, y, self.t)

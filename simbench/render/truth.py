@@ -1,0 +1,150 @@
+"""Per-pixel ground truth of the left camera, by casting pixel-centre rays in the Mitsuba scene.
+
+For each pixel: the first opaque surface along the refracted path (true 3-D point in W,
+z-depth in the left camera frame, object id, under or above water), and the depth a
+rectified stereo pair measures there (the apparent point of ``algorithms.refraction``:
+the true point seen by both cameras through the water by Fermat's principle, horizontal
+disparity, Z = f B / d), its vertical disparity, and a validity mask.
+
+A pixel is invalid when the ray misses, when a refracted ray meets the surface again from
+below, when the right camera does not see the true point (out of its image, or occluded
+on either leg of its light path), or when the Fermat path found does not lead back to the
+left pixel (a wavy surface can give several solutions or none).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from simbench.algorithms.camera import StereoRig
+from simbench.algorithms.fermat import surface_crossing
+from simbench.algorithms.refraction import apparent_point
+from simbench.algorithms.surface import refract
+
+PIXEL_TOL = 0.5
+"""Largest distance (px) between a pixel and where its apparent point projects."""
+
+
+@dataclass(frozen=True, eq=False)
+class Hits:
+    """Ray-cast results: distance t (m, inf = miss), point p (N, 3) W, shading normal n
+    (N, 3), Mitsuba shape id (0 = miss)."""
+
+    t: np.ndarray
+    p: np.ndarray
+    n: np.ndarray
+    shape: np.ndarray
+
+
+def cast(mi, scene, origins: np.ndarray, dirs: np.ndarray) -> Hits:
+    """Intersect rays (N, 3) in W with the scene (float32 inside Mitsuba)."""
+    import drjit as dr
+
+    ray = mi.Ray3f(mi.Point3f(origins.T.astype(np.float32)), mi.Vector3f(dirs.T.astype(np.float32)))
+    si = scene.ray_intersect(ray)
+    valid = np.array(si.is_valid(), bool)
+    shape = np.where(valid, np.array(dr.reinterpret_array(mi.UInt32, si.shape)), 0)
+    t = np.where(valid, np.array(si.t, float), np.inf)
+    return Hits(t, np.array(si.p, float).T, np.array(si.sh_frame.n, float).T, shape)
+
+
+@dataclass(frozen=True, eq=False)
+class PixelTruth:
+    """Truth per left pixel, arrays (H, W) or (H, W, 3). Depths in m, NaN where none.
+
+    true_points: first opaque surface along the (refracted) path, W; true_depth: its z in
+    the left camera; object_ids: uint16 (0 = seabed or nothing); underwater: the path
+    crossed the water; apparent_points / apparent_depth: what rectified stereo measures
+    (z in the left camera, Z = f B / d); vertical_disparity: v_L - v_R (px);
+    valid: apparent values are meaningful (see module docstring).
+    """
+
+    true_points: np.ndarray
+    true_depth: np.ndarray
+    object_ids: np.ndarray
+    underwater: np.ndarray
+    apparent_points: np.ndarray
+    apparent_depth: np.ndarray
+    vertical_disparity: np.ndarray
+    valid: np.ndarray
+
+
+def _first_opaque(mi, built, rig: StereoRig, n_water: float):
+    cam = rig.left
+    u, v = np.meshgrid(np.arange(cam.width, dtype=float), np.arange(cam.height, dtype=float))
+    d = cam.ray_directions(u, v).reshape(-1, 3)
+    o = np.broadcast_to(cam.center, d.shape)
+    h1 = cast(mi, built.scene, o, d)
+    water = h1.shape == built.water_shape_id
+    t_dir = refract(d[water], h1.n[water], 1.0 / n_water)
+    h2 = cast(mi, built.scene, h1.p[water] + 1e-5 * t_dir, np.nan_to_num(t_dir))
+    p = np.where(np.isfinite(h1.t)[:, None], h1.p, np.nan)
+    shape = h1.shape.copy()
+    ok2 = np.isfinite(h2.t) & (h2.shape != built.water_shape_id) & np.isfinite(t_dir).all(-1)
+    p[water] = np.where(ok2[:, None], h2.p, np.nan)
+    shape[water] = np.where(ok2, h2.shape, 0)
+    return p, shape, water
+
+
+def _occluded(mi, built, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """True where the segment start -> end (N, 3) hits anything but the water first."""
+    seg = end - start
+    length = np.linalg.norm(seg, axis=-1)
+    d = seg / np.where(length > 0, length, 1.0)[:, None]
+    h = cast(mi, built.scene, start, d)
+    return (h.t < length - 1e-4) & (h.shape != built.water_shape_id)
+
+
+def _right_sees(mi, built, rig, p, under, n_water, surface):
+    """True where the right camera's light path to p is free (both legs)."""
+    cr = np.broadcast_to(rig.right.center, p.shape)
+    q = p.copy()
+    if under.any():
+        q[under] = surface_crossing(rig.right.center, p[under], n_water, surface)
+    blocked = _occluded(mi, built, cr, q - 1e-4 * (q - cr) / np.linalg.norm(q - cr, axis=-1,
+                                                                           keepdims=True))
+    blocked[under] |= _occluded(mi, built, q[under] + 1e-4 * (p[under] - q[under]), p[under] * 1.0)
+    return ~blocked
+
+
+def _object_ids(table: dict, shape_ids: np.ndarray) -> np.ndarray:
+    """Our object ids (uint16, 0 = none) for Mitsuba shape ids."""
+    keys = np.array(sorted(table), dtype=np.int64)
+    vals = np.array([table[k] for k in keys], dtype=np.uint16)
+    pos = np.clip(np.searchsorted(keys, shape_ids), 0, len(keys) - 1)
+    return np.where(keys[pos] == shape_ids, vals[pos], 0).astype(np.uint16)
+
+
+def pixel_truth(mi, built, rig: StereoRig, n_water: float, surface=None) -> PixelTruth:
+    """Truth for every left pixel (see ``PixelTruth``); ``surface`` is the water height field
+    at the frame time (None = flat water at z = 0)."""
+    cam = rig.left
+    shape2 = (cam.height, cam.width)
+    p, shape, under = _first_opaque(mi, built, rig, n_water)
+    have = np.isfinite(p).all(-1)
+    app = np.full(p.shape, np.nan)
+    vdisp = np.full(len(p), np.nan)
+    app[have], vdisp[have] = apparent_point(p[have], rig, n_water, surface)
+    uu, vv = (a.reshape(-1) for a in np.meshgrid(np.arange(cam.width, dtype=float),
+                                                 np.arange(cam.height, dtype=float)))
+    ua, va, za = cam.project(app)
+    back = np.hypot(ua - uu, va - vv) <= PIXEL_TOL
+    ur = ua - rig.focal_baseline / za
+    in_right = rig.right.in_image(ur, va - vdisp)
+    valid = have & back & in_right & np.isfinite(za)
+    sees = np.zeros(len(p), bool)
+    sees[valid] = _right_sees(mi, built, rig, p[valid], under[valid], n_water, surface)
+    valid &= sees
+    obj = _object_ids(built.shape_obj_ids, shape)
+    return PixelTruth(
+        true_points=p.reshape(shape2 + (3,)),
+        true_depth=cam.to_camera(p)[:, 2].reshape(shape2),
+        object_ids=np.where(have, obj, 0).astype(np.uint16).reshape(shape2),
+        underwater=(under & have).reshape(shape2),
+        apparent_points=app.reshape(shape2 + (3,)),
+        apparent_depth=np.where(valid, za, np.nan).reshape(shape2),
+        vertical_disparity=np.where(valid, vdisp, np.nan).reshape(shape2),
+        valid=valid.reshape(shape2),
+    )

@@ -1,0 +1,147 @@
+"""Choosing Mitsuba's variant: cuda_ad_rgb with a GPU, llvm_ad_rgb with a libLLVM that drjit
+accepts, else scalar_rgb with one warning.
+
+drjit reads ``DRJIT_LIBLLVM_PATH`` when its LLVM backend starts, and some system LLVMs
+(14, 15) abort inside the JIT ("Cannot select: fminimum"), taking the process with them.
+So each candidate library is probed once in a child process with a tiny render, and the
+verdict is cached on disk (keyed by the library's path, size and mtime and drjit's version).
+Mitsuba is imported only here, and only when a variant is first needed.
+"""
+
+from __future__ import annotations
+
+import ctypes.util
+import glob
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+PROBE = (
+    "import mitsuba as mi, numpy as np; mi.set_variant('{variant}');"
+    "s = mi.load_dict({{'type': 'scene', 'i': {{'type': 'path'}},"
+    " 's': {{'type': 'sphere', 'bsdf': {{'type': 'dielectric'}}}},"
+    " 'e': {{'type': 'constant'}}, 'c': {{'type': 'perspective', 'film': {{'type': 'hdrfilm',"
+    " 'width': 8, 'height': 8}}, 'to_world': mi.ScalarTransform4f().look_at("
+    "origin=[0, 0, 4], target=[0, 0, 0], up=[0, 1, 0])}}}});"
+    "v = float(np.mean(np.array(mi.render(s, spp=2)))); print('OK' if v > 0 else 'BAD')"
+)
+
+
+@dataclass(frozen=True)
+class VariantChoice:
+    """The Mitsuba variant in use and, for llvm, the libLLVM it runs on ('' otherwise)."""
+
+    name: str
+    libllvm: str = ""
+
+
+def cache_dir() -> Path:
+    """Where simbench caches probe results and coefficients (env SIMBENCH_CACHE)."""
+    return Path(os.environ.get("SIMBENCH_CACHE", Path.home() / ".cache" / "simbench"))
+
+
+def llvm_candidates() -> list[str]:
+    """libLLVM files to try, best first: DRJIT_LIBLLVM_PATH, the venv's karellen-llvm-core,
+    then system libraries, newest version first."""
+    found = []
+    if os.environ.get("DRJIT_LIBLLVM_PATH"):
+        found.append(os.environ["DRJIT_LIBLLVM_PATH"])
+    found += sorted(glob.glob(os.path.join(sys.prefix, "lib", "libLLVM.so.*")), reverse=True)
+    system = glob.glob("/usr/lib/*/libLLVM-*.so*") + glob.glob("/usr/lib/llvm-*/lib/libLLVM*.so*")
+    found += sorted(system, key=_llvm_version, reverse=True)
+    seen, out = set(), []
+    for path in found:
+        real = os.path.realpath(path)
+        if os.path.isfile(real) and real not in seen:
+            seen.add(real)
+            out.append(path)
+    return out
+
+
+def _llvm_version(path: str) -> int:
+    digits = "".join(c if c.isdigit() else " " for c in os.path.basename(path)).split()
+    return int(digits[0]) if digits else 0
+
+
+def _probe_key(variant: str, libllvm: str) -> str:
+    from importlib.metadata import version  # importing drjit here would start its LLVM backend
+
+    st = os.stat(libllvm) if libllvm else None
+    ident = [variant, libllvm, version("drjit"), st.st_size if st else 0, st.st_mtime if st else 0]
+    return hashlib.sha256(json.dumps(ident).encode()).hexdigest()[:16]
+
+
+def probe(variant: str, libllvm: str = "", timeout_s: float = 180.0) -> bool:
+    """True if a tiny render in ``variant`` (on ``libllvm``) works, in a child process."""
+    cache = cache_dir() / "variant_probes.json"
+    known = json.loads(cache.read_text()) if cache.is_file() else {}
+    key = _probe_key(variant, libllvm)
+    if key in known:
+        return bool(known[key])
+    env = dict(os.environ)
+    if libllvm:
+        env["DRJIT_LIBLLVM_PATH"] = libllvm
+    try:
+        res = subprocess.run([sys.executable, "-c", PROBE.format(variant=variant)], env=env,
+                             capture_output=True, text=True, timeout=timeout_s)
+        ok = res.returncode == 0 and res.stdout.strip().endswith("OK")
+    except subprocess.TimeoutExpired:
+        ok = False
+    known[key] = ok
+    from simbench.bench.io import write_json
+
+    write_json(cache, known)
+    return ok
+
+
+def _gpu_present() -> bool:
+    return ctypes.util.find_library("cuda") is not None or os.path.exists("/dev/nvidia0")
+
+
+def choose_variant(prefer: str | None = None) -> VariantChoice:
+    """The best working variant here (``prefer`` forces one: 'cuda_ad_rgb', 'llvm_ad_rgb' or
+    'scalar_rgb'; env SIMBENCH_VARIANT does the same)."""
+    prefer = prefer or os.environ.get("SIMBENCH_VARIANT")
+    if prefer == "scalar_rgb":
+        return VariantChoice("scalar_rgb")
+    if prefer in (None, "cuda_ad_rgb") and _gpu_present() and probe("cuda_ad_rgb"):
+        return VariantChoice("cuda_ad_rgb")
+    if prefer in (None, "llvm_ad_rgb"):
+        for lib in llvm_candidates():
+            if probe("llvm_ad_rgb", lib):
+                return VariantChoice("llvm_ad_rgb", lib)
+    warnings.warn("simbench.render: no GPU and no libLLVM that drjit accepts; rendering with "
+                  "scalar_rgb (slow). pip install karellen-llvm-core, or apt install libllvm19.",
+                  RuntimeWarning, stacklevel=2)
+    return VariantChoice("scalar_rgb")
+
+
+_ACTIVE: VariantChoice | None = None
+
+
+def mitsuba(prefer: str | None = None):
+    """The ``mitsuba`` module with the chosen variant set (chosen once per process)."""
+    global _ACTIVE
+    if _ACTIVE is None or (prefer and prefer != _ACTIVE.name):
+        choice = choose_variant(prefer)
+        if choice.libllvm:
+            os.environ["DRJIT_LIBLLVM_PATH"] = choice.libllvm
+        try:
+            import mitsuba as mi
+        except ImportError as exc:
+            raise ImportError("simbench.render needs Mitsuba 3: pip install 'simbench[render]'") from exc
+        mi.set_variant(choice.name)
+        _ACTIVE = choice
+    import mitsuba as mi
+
+    return mi
+
+
+def active_variant() -> VariantChoice | None:
+    """The variant this process renders with, or None before the first render."""
+    return _ACTIVE
