@@ -240,24 +240,26 @@ def _extent_around(obstacles, base: tuple[float, float, float, float], margin: f
 
 
 def benchmark_layout(depths_m, ranges_m, bearings_rad, seabed_depth: float = 0.45,
-                     seed: int | np.random.SeedSequence = 0) -> Layout:
+                     seed: int | np.random.SeedSequence = 0, top_size: float = BOX_TOP_M) -> Layout:
     """Table II's sample points: one flat-topped box per benchmark (ids 1..N in order).
 
     depths_m: true depth of each box's top (m, positive down; < seabed_depth).
     ranges_m: horizontal range from the origin (the camera's foot) to the top's centre (m).
     bearings_rad: azimuth from +x towards +y (rad); the three broadcast together.
-    Each box has a BOX_TOP_M square top, faces the camera (yaw = bearing) and stands on the
+    Each box has a square top of side top_size (m, default BOX_TOP_M), faces the camera (yaw = bearing) and stands on the
     seabed at z = -seabed_depth. The seed sets only albedos and texture seeds.
     """
     depth, rng_m, bearing = (np.atleast_1d(a).astype(float) for a in
                              np.broadcast_arrays(depths_m, ranges_m, bearings_rad))
+    if not top_size > 0:
+        raise ValueError(f"top_size must be > 0 m, got {top_size}")
     if np.any(depth >= seabed_depth):
         raise ValueError(f"depths_m must be < seabed_depth = {seabed_depth} m, "
                          f"got {depth.tolist()}")
     albedo, tex, sea_albedo, sea_tex = _appearance(seed, depth.size)
     boxes = tuple(
         _on_seabed_box(i + 1, (r * math.cos(b), r * math.sin(b)), -d, seabed_depth,
-                       (BOX_TOP_M, BOX_TOP_M), b, a, int(s))
+                       (top_size, top_size), b, a, int(s))
         for i, (d, r, b, a, s) in enumerate(zip(depth, rng_m, bearing, albedo, tex)))
     extent = _extent_around(boxes, (-0.5, 3.0, -1.5, 1.5))
     return Layout("benchmark", seabed_depth, boxes, sea_albedo, sea_tex, extent)

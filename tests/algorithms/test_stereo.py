@@ -35,3 +35,21 @@ def test_sgbm_recovers_a_known_shift():
     inner = disp[20:-20, 150:-20]
     assert np.isfinite(inner).mean() > 0.95
     assert np.nanmedian(np.abs(inner - shift)) < 0.25
+
+
+def test_multirow_matcher_survives_vertical_disparity():
+    """A 5-row vertical offset (as refraction gives near range) defeats row-based SGBM;
+    the shifted-row search recovers the horizontal disparity."""
+    pytest.importorskip("cv2")
+    from simbench.algorithms.stereo import match_multirow
+
+    rng = np.random.default_rng(4)
+    tex = np.kron(rng.integers(0, 256, (40, 110)).astype(np.uint8), np.ones((4, 4), np.uint8))
+    shift, rows = 23, 5
+    left = np.ascontiguousarray(tex[10:130, :320])
+    right = np.ascontiguousarray(tex[10 - rows:130 - rows, shift:shift + 320])
+    plain = match(left, right)[20:-20, 150:-20]
+    multi = match_multirow(left, right, shifts=tuple(range(-8, 9)))[20:-20, 150:-20]
+    good = lambda d: np.isfinite(d) & (np.abs(d - shift) < 0.5)  # noqa: E731
+    assert good(plain).mean() < 0.5
+    assert good(multi).mean() > 0.95

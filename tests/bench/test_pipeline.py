@@ -1,0 +1,63 @@
+"""The perception chain on rendered frames: matcher -> Eq. 1 -> Eq. 5 / exact -> scans -> scores."""
+
+import numpy as np
+import pytest
+
+from simbench.algorithms.camera import StereoRig
+
+from ..render.conftest import need_mitsuba
+
+
+@pytest.fixture(scope="module")
+def bench_frame():
+    need_mitsuba()
+    from simbench.render import render_stereo, scene_parts
+    from simbench.scenes.layout import benchmark_layout
+
+    rig = StereoRig.d435i(0.085, np.radians(25), resolution=(424, 240))
+    lay = benchmark_layout([0.11, 0.21, 0.29], [0.45, 0.6, 0.55], np.radians([-15, 0, 15]),
+                           top_size=0.1)
+    return rig, lay, render_stereo(scene_parts(lay, texture_px=512), rig, spp=4)
+
+
+def test_exact_beats_eq5_beats_raw_on_benchmark_tops(bench_frame):
+    from simbench.bench.pipeline import process
+
+    rig, lay, fr = bench_frame
+    c = process(fr.left, fr.right, rig, 1.333, exact_mask=fr.truth.object_ids > 0)
+    for k, ob in enumerate(lay.obstacles, start=1):
+        top = (fr.truth.object_ids == k) & (np.abs(fr.truth.true_points[..., 2] - ob.top_z) < 1e-3)
+        top &= np.isfinite(c.depth_raw)
+        assert top.sum() > 30
+        truth = -ob.top_z
+        raw, eq5, exact = (abs(np.median(d[top]) - truth) for d in (c.depth_raw, c.depth_eq5, c.depth_exact))
+        assert raw > 0.5 * truth          # uncorrected: far too shallow (the paper's 63-81 %)
+        assert eq5 < 0.1 * truth and exact < 0.05 * truth
+
+
+def test_score_frame_reports_every_class(bench_frame):
+    from simbench.bench.pipeline import process
+    from simbench.bench.scoring import score_frame
+
+    rig, lay, fr = bench_frame
+    c = process(fr.left, fr.right, rig, 1.333, exact_mask=fr.truth.object_ids > 0)
+    s = score_frame(fr.truth, c, rig, lay)
+    assert set(s) == {"box", "seabed"}
+    assert s["box"]["valid_fraction"] > 0.6
+    assert abs(s["box"]["stereo_vs_apparent"]["median"]) < 0.003
+    assert s["seabed"]["exact_vs_true"]["n"] == 0  # the exact inverse ran on boxes only here
+
+
+def test_table2_sim_small(tmp_path):
+    need_mitsuba()
+    from simbench.bench.table2_sim import Table2Setup, measure, write_table2_sim
+
+    setup = Table2Setup(depths=(0.14, 0.2), ranges=(0.5, 0.6), bearings=(-0.2, 0.2), hs=0.0,
+                        times=(0.0,), resolution=(424, 240), pitch=np.radians(25))
+    samples = measure(setup)
+    assert np.all(samples.pixels > 20)
+    summary = write_table2_sim(tmp_path, samples, setup)
+    assert summary["average_ratio"]["raw"] > 0.5
+    assert summary["average_ratio"]["exact"] < summary["average_ratio"]["raw"] / 5
+    assert (tmp_path / "tables" / "table2_sim.md").is_file()
+    assert (tmp_path / "figures" / "table2_sim.png").is_file()
