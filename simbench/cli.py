@@ -68,12 +68,16 @@ def _print_replication(summary: dict, out: Path) -> None:
 @_need("bench")
 def cmd_run(args) -> int:
     from simbench.bench.config import load_experiment
-    from simbench.bench.replication_report import run_replication
+    from simbench.bench.experiments import run_experiment
 
     cfg = load_experiment(args.experiment)
     out = _writable_dir(args.out)
-    summary = run_replication(cfg, out)
-    _print_replication(summary, out)
+    metrics = run_experiment(cfg, out)
+    if cfg.kind == "paper_replication":
+        _print_replication(metrics, out)
+    else:
+        print(f"{cfg.name}: metrics in {out / 'metrics.json'}")
+        print(f"Report: {out / 'report.md'}")
     return 0
 
 

@@ -89,3 +89,25 @@ def test_random_configs_validate_or_raise_config_error(data, grid):
         assert "\n" not in str(err)
     else:
         assert isinstance(cfg, PaperReplication)
+
+
+@pytest.mark.parametrize("path", sorted(__import__("glob").glob("experiments/*.toml")))
+def test_every_shipped_experiment_parses_and_round_trips(path, tmp_path):
+    cfg = load_experiment(path)
+    again = tmp_path / "again.toml"
+    again.write_text(dump_toml(cfg))
+    assert load_experiment(again) == cfg
+
+
+@pytest.mark.parametrize("toml, field", [
+    ("kind = 'table2_sim'\npitch_deg = 95.0", "pitch_deg"),
+    ("kind = 'table2_sim'\ndepths_cm = [11.0]", "same length"),
+    ("kind = 'table2_sim'\nmatcher = 'bm'", "matcher"),
+    ("kind = 'fig11_scans'\nresolution = [10, 10]", "resolution"),
+    ("kind = 'fig11_scans'\nsafety_coefficient = 0.5", "safety_coefficient"),
+])
+def test_bad_rendered_configs_name_the_field(tmp_path, toml, field):
+    path = tmp_path / "bad.toml"
+    path.write_text(toml)
+    with pytest.raises(ConfigError, match=field):
+        load_experiment(path)

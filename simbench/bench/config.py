@@ -71,8 +71,61 @@ class PaperReplication(Frozen):
     eq5_error: Eq5ErrorGrid = Eq5ErrorGrid()
 
 
-KINDS = ("paper_replication",)
-Experiment = Annotated[Union[PaperReplication], Field(discriminator="kind")]
+class RenderedScene(Frozen):
+    """Camera, sea and rendering shared by the rendered experiments (SI units, angles in deg)."""
+
+    seed: int = Field(0, ge=0, le=2**32 - 1)
+    camera_height_m: float = Field(0.085, gt=0.01, le=1.0)
+    pitch_deg: float = Field(25.0, ge=0.0, le=80.0)
+    hs_m: float = Field(0.01, ge=0.0, le=0.5, description="significant wave height; 0 = calm")
+    tp_s: float = Field(1.5, gt=0.2, le=20.0)
+    resolution: tuple[int, int] = (848, 480)
+    spp: int = Field(4, ge=1, le=4096)
+    matcher: Literal["multirow", "sgbm"] = "multirow"
+
+    @model_validator(mode="after")
+    def _resolution(self):
+        w, h = self.resolution
+        if not (32 <= w <= 4096 and 32 <= h <= 4096):
+            raise ValueError(f"resolution must be within [32, 4096] px, got {self.resolution}")
+        return self
+
+
+class Table2Sim(RenderedScene):
+    """Table II from rendered stereo (raw vs Eq. 5 vs exact)."""
+
+    kind: Literal["table2_sim"] = "table2_sim"
+    name: str = "table2_sim"
+    depths_cm: tuple[float, ...] = (11.0, 14.0, 17.0, 20.0, 21.0, 29.0, 38.0)
+    ranges_cm: tuple[float, ...] = (67.7, 55.6, 50.2, 70.9, 71.1, 56.8, 74.9)
+    bearings_deg: tuple[float, ...] = (-27.0, -18.0, -9.0, 0.0, 9.0, 18.0, 27.0)
+    times_s: tuple[float, ...] = Field((0.0, 0.4, 0.8), min_length=1, max_length=50)
+    top_size_m: float = Field(0.1, gt=0.01, le=0.5)
+    seabed_depth_m: float = Field(0.45, gt=0.05, le=5.0)
+
+    @model_validator(mode="after")
+    def _benchmarks(self):
+        if not len(self.depths_cm) == len(self.ranges_cm) == len(self.bearings_deg):
+            raise ValueError("depths_cm, ranges_cm and bearings_deg must have the same length")
+        if any(not 0 < d < self.seabed_depth_m * 100 for d in self.depths_cm):
+            raise ValueError(f"depths_cm must lie in (0, {self.seabed_depth_m * 100:g}) cm")
+        return self
+
+
+class Fig11Scans(RenderedScene):
+    """The three scans of Fig. 11 on a rendered pool scene, scored against the truth."""
+
+    kind: Literal["fig11_scans"] = "fig11_scans"
+    name: str = "fig11_scans"
+    time_s: float = Field(0.5, ge=0.0)
+    heave_range_m: float = Field(0.0138, ge=0.0, le=1.0)
+    draft_change_m: float = Field(0.0357, ge=0.0, le=1.0)
+    draft_m: float = Field(0.065, gt=0.0, le=1.0)
+    safety_coefficient: float = Field(2.0, ge=1.0, le=10.0)
+
+
+KINDS = ("paper_replication", "table2_sim", "fig11_scans")
+Experiment = Annotated[Union[PaperReplication, Table2Sim, Fig11Scans], Field(discriminator="kind")]
 
 
 class _Root(Frozen):
@@ -93,7 +146,7 @@ def _format(err: ValidationError) -> str:
     return f"{where or 'experiment'}: {first['msg']}{got}{more}"
 
 
-def parse_experiment(data: dict) -> PaperReplication:
+def parse_experiment(data: dict):
     """A validated experiment model from a dict (the parsed TOML)."""
     data = dict(data)
     data.setdefault("kind", "paper_replication")
@@ -103,7 +156,7 @@ def parse_experiment(data: dict) -> PaperReplication:
         raise ConfigError(_format(err)) from None
 
 
-def load_experiment(path: Path | str) -> PaperReplication:
+def load_experiment(path: Path | str):
     """Parse an experiment TOML file; ConfigError on a missing file, bad TOML or bad value."""
     path = Path(path)
     if not path.is_file():

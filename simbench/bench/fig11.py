@@ -51,8 +51,7 @@ def score_scans(scans: Scans, object_ids: np.ndarray, want: dict[str, set[int]])
         hits, false = set(), 0
         for ob in s.obstacles:
             ids = object_ids[s.labels == ob.label]
-            ids = ids[ids > 0]
-            top = int(np.bincount(ids).argmax()) if ids.size else 0
+            top = int(np.bincount(ids).argmax())  # 0: mostly seabed or water, a false alarm
             if top in want[s.name]:
                 hits.add(top)
             else:

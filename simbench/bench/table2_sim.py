@@ -44,6 +44,7 @@ class Table2Setup:
     spp: int = 4
     top_size: float = 0.1
     seabed_depth: float = 0.45
+    matcher: str = "multirow"
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,7 +89,8 @@ def measure(s: Table2Setup = Table2Setup()) -> Table2Samples:
                               surface=surface)
         variant = frame.variant
         tops = _top_masks(frame.truth, layout, len(s.depths))
-        c = process(frame.left, frame.right, rig, 1.333, exact_mask=np.any(tops, axis=0))
+        c = process(frame.left, frame.right, rig, 1.333, exact_mask=np.any(tops, axis=0),
+                    matcher=s.matcher)
         for i, top in enumerate(tops):
             sel = top & np.isfinite(c.depth_raw)
             pixels[i, j] = sel.sum()

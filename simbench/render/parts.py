@@ -47,7 +47,9 @@ class FrozenSurface:
         self.wave, self.t = wave, float(t)
 
     def elevation(self, x, y):
-        return self.wave.elevation(x, y, self.t)
+        with np.errstate(invalid="ignore"):  # NaN points (no pixel) stay NaN
+            return self.wave.elevation(x, y, self.t)
 
     def slope(self, x, y):
-        return self.wave.slope(x, y, self.t)
+        with np.errstate(invalid="ignore"):
+            return self.wave.slope(x, y, self.t)

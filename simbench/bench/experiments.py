@@ -1,0 +1,71 @@
+"""Running an experiment file: ``run_experiment(path_or_config, out_dir)``.
+
+Each kind has a runner that writes tables (CSV + Markdown), figures (PNG) and returns its
+metrics; ``run_experiment`` adds ``metrics.json`` (with the render variant where there is
+one) and a ``report.md``, both written atomically, metrics last.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .config import Fig11Scans, PaperReplication, Table2Sim, dump_toml, load_experiment
+from .io import atomic_write_text, write_json
+
+
+def _replication(cfg: PaperReplication, out: Path) -> dict:
+    from .replication_report import run_replication
+
+    return run_replication(cfg, out)
+
+
+def _setup(cfg: Table2Sim):
+    from .table2_sim import Table2Setup
+
+    return Table2Setup(
+        depths=tuple(d / 100 for d in cfg.depths_cm), ranges=tuple(r / 100 for r in cfg.ranges_cm),
+        bearings=tuple(np.radians(cfg.bearings_deg)), height=cfg.camera_height_m,
+        pitch=float(np.radians(cfg.pitch_deg)), hs=cfg.hs_m, tp=cfg.tp_s, times=cfg.times_s,
+        seed=cfg.seed, resolution=cfg.resolution, spp=cfg.spp, top_size=cfg.top_size_m,
+        seabed_depth=cfg.seabed_depth_m, matcher=cfg.matcher)
+
+
+def _table2(cfg: Table2Sim, out: Path) -> dict:
+    from .table2_sim import measure, write_table2_sim
+
+    setup = _setup(cfg)
+    samples = measure(setup)
+    summary = write_table2_sim(out, samples, setup)
+    return {**summary, "variant": samples.variant}
+
+
+def _fig11(cfg: Fig11Scans, out: Path) -> dict:
+    from .fig11_run import run_fig11
+
+    return run_fig11(cfg, out)
+
+
+RUNNERS = {"paper_replication": _replication, "table2_sim": _table2, "fig11_scans": _fig11}
+
+
+def run_experiment(path_or_config, out_dir: Path | str) -> dict:
+    """Run one experiment (a TOML path or a parsed config) into ``out_dir``; its metrics."""
+    cfg = load_experiment(path_or_config) if isinstance(path_or_config, (str, Path)) else path_or_config
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    metrics = RUNNERS[cfg.kind](cfg, out)
+    if cfg.kind != "paper_replication":
+        _report(out, cfg)
+    write_json(out / "metrics.json", {"experiment": cfg.name, "kind": cfg.kind, "seed": cfg.seed,
+                                      "metrics": metrics})
+    return metrics
+
+
+def _report(out: Path, cfg) -> None:
+    parts = [f"# {cfg.name}\n", f"Config (resolved):\n\n```toml\n{dump_toml(cfg)}```\n",
+             f"Seed: {cfg.seed}\n"]
+    parts += [p.read_text() for p in sorted((out / "tables").glob("*.md"))]
+    parts += [f"![{p.stem}](figures/{p.name})\n" for p in sorted((out / "figures").glob("*.png"))]
+    atomic_write_text(out / "report.md", "\n".join(parts))
