@@ -1,1 +1,26 @@
-"""scenes layer (see DESIGN.md)."""
+"""scenes layer (DESIGN.md section 2): the USV-G hull floating in a wave field.
+
+`Hull` (box-hull geometry and hydrostatics, paper Table I) -> `hydro_coefficients` (capytaine
+added mass and radiation damping, cached; the default hull's ship in usv_g_bem.json) ->
+`FloatingHull` (usv_g.xml in MuJoCo with the wave-force kernel of hydro.py) ->
+`FloatingHull.run(duration_s) -> Trajectory` (true pose, velocity, heave, IMU and camera
+site samples). Frames: W (z up, z = 0 mean water level), B (x forward, y left, z up, origin
+at the waterplane centre at rest). mujoco and capytaine are imported only when used.
+"""
+
+from simbench.scenes.bem import HydroCoefficients, hydro_coefficients
+from simbench.scenes.floating import FloatingHull, InitialPose, Trajectory
+from simbench.scenes.hull import Hull
+from simbench.scenes.hydro import HydroConfig
+from simbench.scenes.usv_g import Mount
+
+__all__ = [
+    "FloatingHull",
+    "Hull",
+    "HydroCoefficients",
+    "HydroConfig",
+    "InitialPose",
+    "Mount",
+    "Trajectory",
+    "hydro_coefficients",
+]

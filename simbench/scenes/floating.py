@@ -1,0 +1,279 @@
+"""The hull floating in a wave field: MuJoCo physics + the hydrodynamic kernel, and its record.
+
+`FloatingHull(hull, wave_field, mount, dt, seed).run(duration_s, record_hz) -> Trajectory`.
+The hydrodynamic generalized force is added to MjData.qfrc_passive by a passive-force
+callback (mujoco.set_mjcb_passive, installed for the duration of `run`), so MuJoCo runs
+every physics step in C (mj_step with nstep) and calls back into numpy once per step.
+Added mass / inertia of heave, roll and pitch is the free joint's armature on dofs 2, 3, 4
+(world z translation, body x and y rotation): implicit in the mass matrix, without weight.
+
+Frames: W (z up, z = 0 mean water level), B (body, origin at the waterplane centre at
+rest); quaternions are (w, x, y, z), world-from-frame. Times in s, SI units throughout.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from simbench.scenes.bem import HydroCoefficients, default_coefficients, hydro_coefficients
+from simbench.scenes.hull import Hull
+from simbench.scenes.hydro import HydroConfig, HydroKernel
+from simbench.scenes.usv_g import BODY, Mount, _mujoco, build_model, sensor_slices
+from simbench.wave import Spectrum, WaveField
+
+DEFAULT_N_COMPONENTS = 64
+_CALLBACK_LOCK = threading.Lock()  # the passive callback is process-global: one run at a time
+
+
+@dataclass(frozen=True)
+class InitialPose:
+    """Start pose of the body frame relative to rest: height offset (m, W z), roll, pitch, yaw (rad,
+    ZYX), horizontal position x_m, y_m (m, W). Velocities start at zero."""
+
+    height_m: float = 0.0
+    roll_rad: float = 0.0
+    pitch_rad: float = 0.0
+    yaw_rad: float = 0.0
+    x_m: float = 0.0
+    y_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("height_m", "roll_rad", "pitch_rad", "yaw_rad", "x_m", "y_m"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"{name} must be finite, got {getattr(self, name)!r}")
+        if not (abs(self.roll_rad) < math.pi / 2 and abs(self.pitch_rad) < math.pi / 2):
+            raise ValueError(f"roll_rad and pitch_rad must be in (-pi/2, pi/2), got "
+                             f"{self.roll_rad!r}, {self.pitch_rad!r}")
+
+    @property
+    def qpos(self) -> np.ndarray:
+        """Free-joint qpos (7,): position (m, W), quaternion (w, x, y, z) from ZYX angles."""
+        return np.concatenate([[self.x_m, self.y_m, self.height_m],
+                               euler_to_quat(self.roll_rad, self.pitch_rad, self.yaw_rad)])
+
+
+def euler_to_quat(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """Quaternion (w, x, y, z) of R = Rz(yaw) Ry(pitch) Rx(roll) (rad)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return np.array([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                     cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])
+
+
+def quat_to_matrix(q: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) rotation matrices of (..., 4) unit quaternions (w, x, y, z)."""
+    w, x, y, z = np.moveaxis(np.asarray(q, dtype=float), -1, 0)
+    rows = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """A recorded run; arrays have one row per sample, n samples.
+
+    t: (n,) time (s). position: (n, 3) body origin (m, W). quaternion: (n, 4) world-from-body
+    (w, x, y, z). velocity: (n, 3) body origin velocity (m/s, W). angular_velocity: (n, 3)
+    (rad/s, W). acceleration: (n, 3) body origin acceleration (m/s^2, W).
+    imu_position, imu_velocity, imu_acceleration: (n, 3) of the `imu` site (m, m/s, m/s^2, W).
+    imu_specific_force: (n, 3) MuJoCo accelerometer, specific force a - g (m/s^2, IMU site
+    frame; +9.81 on z at rest). imu_angular_rate: (n, 3) gyro (rad/s, IMU site frame).
+    cam_position: (n, 3) `cam` site (m, W). cam_rotation: (n, 3, 3) world-from-camera (OpenCV
+    axes: columns x right, y down, z optical axis, in W).
+    """
+
+    t: np.ndarray
+    position: np.ndarray
+    quaternion: np.ndarray
+    velocity: np.ndarray
+    angular_velocity: np.ndarray
+    acceleration: np.ndarray
+    imu_position: np.ndarray
+    imu_velocity: np.ndarray
+    imu_acceleration: np.ndarray
+    imu_specific_force: np.ndarray
+    imu_angular_rate: np.ndarray
+    cam_position: np.ndarray
+    cam_rotation: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name in self.__dataclass_fields__:
+            getattr(self, name).setflags(write=False)
+
+    @property
+    def heave(self) -> np.ndarray:
+        """(n,) z of the body origin (m, W); 0 at rest."""
+        return self.position[:, 2]
+
+    @property
+    def imu_heave(self) -> np.ndarray:
+        """(n,) z of the IMU site (m, W)."""
+        return self.imu_position[:, 2]
+
+    @property
+    def cam_heave(self) -> np.ndarray:
+        """(n,) z of the camera site (m, W): the camera height h above the mean water level."""
+        return self.cam_position[:, 2]
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """(n, 3, 3) world-from-body rotation matrices."""
+        return quat_to_matrix(self.quaternion)
+
+    @property
+    def roll(self) -> np.ndarray:
+        """(n,) roll (rad): ZYX angle about the body x axis; positive lifts the left side."""
+        w, x, y, z = self.quaternion.T
+        return np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+
+    @property
+    def pitch(self) -> np.ndarray:
+        """(n,) pitch (rad): ZYX angle about the body y axis; positive puts the bow down."""
+        w, x, y, z = self.quaternion.T
+        return np.arcsin(np.clip(2 * (w * y - z * x), -1.0, 1.0))
+
+    @property
+    def yaw(self) -> np.ndarray:
+        """(n,) yaw (rad): heading about W z, 0 along +x."""
+        w, x, y, z = self.quaternion.T
+        return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+def _field(wave_field, seed, n_components: int) -> tuple[WaveField, np.random.SeedSequence]:
+    """The wave field (a Spectrum is realized with the seed) and the seed actually used."""
+    if isinstance(seed, np.random.SeedSequence):
+        root = seed
+    elif seed is None:
+        root = np.random.SeedSequence()
+    elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0:
+        root = np.random.SeedSequence(int(seed))
+    else:
+        raise ValueError(f"seed must be None, an int >= 0 or a numpy.random.SeedSequence, got {seed!r}")
+    if wave_field is None:
+        return WaveField([], [], [], []), root
+    if isinstance(wave_field, Spectrum):
+        return WaveField.from_spectrum(wave_field, n_components, root), root
+    if isinstance(wave_field, WaveField):
+        return wave_field, root
+    raise ValueError(f"wave_field must be None (calm), a WaveField or a Spectrum, "
+                     f"got {type(wave_field).__name__}")
+
+
+def reference_omegas(hull: Hull, field: WaveField, coefficients: HydroCoefficients,
+                     config: HydroConfig) -> np.ndarray:
+    """(3,) frequencies (rad/s) at which heave, roll and pitch take their radiation coefficients.
+
+    config.radiation_omega if set; else the field's largest-amplitude component; in calm
+    water each dof's natural frequency sqrt(C / (M + A(omega))) (fixed point).
+    """
+    if config.radiation_omega is not None:
+        return np.full(3, config.radiation_omega)
+    if field.n_components and field.amplitude.max() > 0:
+        return np.full(3, field.omega[np.argmax(field.amplitude)])
+    omega = np.sqrt(hull.stiffness / hull.rigid_inertia)
+    for _ in range(50):
+        omega = np.sqrt(hull.stiffness / (hull.rigid_inertia + coefficients.at(omega)[0]))
+    return omega
+
+
+class FloatingHull:
+    """The hull in a wave field, simulated in MuJoCo with the hydrodynamic kernel of hydro.py.
+
+    hull: Hull. wave_field: WaveField (deep or finite depth), a Spectrum (realized in deep water
+    with `seed` and n_components components) or None for calm water. mount: camera / IMU Mount. dt: physics step (s).
+    seed: int, SeedSequence or None (a fresh one, kept in .seed); used only to realize a
+    Spectrum. initial: InitialPose. hydro: HydroConfig. coefficients: HydroCoefficients (None:
+    deep-water ones, shipped for the default hull, else hydro_coefficients(hull); the
+    Froude-Krylov pressure uses the field's own depth either way).
+    """
+
+    def __init__(self, hull: Hull = Hull(), wave_field: WaveField | Spectrum | None = None,
+                 mount: Mount = Mount(), dt: float = 0.001,
+                 seed: int | np.random.SeedSequence | None = None, *,
+                 initial: InitialPose = InitialPose(), hydro: HydroConfig = HydroConfig(),
+                 coefficients: HydroCoefficients | None = None,
+                 n_components: int = DEFAULT_N_COMPONENTS) -> None:
+        self.hull, self.mount, self.dt, self.initial, self.hydro = hull, mount, dt, initial, hydro
+        self.wave_field, self.seed = _field(wave_field, seed, n_components)
+        self.coefficients = coefficients if coefficients is not None else self._coefficients()
+        self.radiation_omegas = reference_omegas(hull, self.wave_field, self.coefficients, hydro)
+        added, damping = self.coefficients.at(self.radiation_omegas)
+        self.added_mass = added if hydro.added_mass else np.zeros(3)
+        self.radiation_damping = damping
+        self.model = build_model(hull, mount, dt)
+        self.model.dof_armature[2:5] = self.added_mass
+        self.kernel = HydroKernel(hull, self.wave_field, hydro, self.added_mass, damping)
+
+    def _coefficients(self) -> HydroCoefficients:
+        """Deep-water coefficients (shipped for the default hull, else solved and cached); in
+        finite depth pass hydro_coefficients(hull, water_depth=d) explicitly (a slow solve)."""
+        return default_coefficients() if self.hull == Hull() else hydro_coefficients(self.hull)
+
+    def run(self, duration_s: float, record_hz: float = 1000.0) -> Trajectory:
+        """Simulate duration_s (s) from the initial pose at t = 0, sampling every 1 / record_hz s.
+
+        record_hz must divide the physics rate 1 / dt. Samples at t = 0, 1/record_hz, ...,
+        duration_s (inclusive when it falls on a sample).
+        """
+        stride = self._stride(record_hz)
+        if not (math.isfinite(duration_s) and duration_s >= 0):
+            raise ValueError(f"duration_s must be >= 0 s, got {duration_s!r}")
+        n = int(math.floor(duration_s / (stride * self.dt) + 1e-9)) + 1
+        mujoco = _mujoco()
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = self.initial.qpos
+        sensors = np.empty((n, self.model.nsensordata))
+        qacc = np.empty((n, self.model.nv))
+        self.kernel.reset()
+        with _CALLBACK_LOCK:
+            previous = mujoco.get_mjcb_passive()
+            mujoco.set_mjcb_passive(self._callback(data))
+            try:
+                for i in range(n):
+                    mujoco.mj_step(self.model, data)  # sensors and qacc of the state at t_i
+                    sensors[i], qacc[i] = data.sensordata, data.qacc
+                    if stride > 1:
+                        mujoco.mj_step(self.model, data, nstep=stride - 1)
+            finally:
+                mujoco.set_mjcb_passive(previous)
+        return self._trajectory(np.arange(n) * (stride * self.dt), sensors, qacc)
+
+    def _stride(self, record_hz: float) -> int:
+        stride = 1.0 / (record_hz * self.dt) if record_hz > 0 else math.nan
+        if not (stride >= 1 and abs(stride - round(stride)) < 1e-6):
+            raise ValueError(f"record_hz must be 1 / (k dt) for an integer k >= 1 (dt = {self.dt} s), "
+                             f"got {record_hz!r}")
+        return int(round(stride))
+
+    def _callback(self, data):
+        """The passive-force callback: views into data taken once, one kernel call per step."""
+        body = self.model.body(BODY).id
+        pos, rot = data.xpos[body], data.xmat[body].reshape(3, 3)
+        qvel, qfrc = data.qvel, data.qfrc_passive
+        force = self.kernel.generalized_force
+
+        def passive(model, d) -> None:
+            qfrc[:] += force(d.time, pos, rot, qvel)
+
+        return passive
+
+    def _trajectory(self, t: np.ndarray, sensors: np.ndarray, qacc: np.ndarray) -> Trajectory:
+        s = {name: sensors[:, sl] for name, sl in sensor_slices(self.model).items()}
+        rot = quat_to_matrix(s["body_quat"])
+        offset = rot @ self.mount.position  # IMU site relative to the body origin (W)
+        omega = s["body_angvel"]
+        alpha = np.einsum("nij,nj->ni", rot, qacc[:, 3:6])
+        imu_acc = qacc[:, :3] + np.cross(alpha, offset) + np.cross(omega, np.cross(omega, offset))
+        return Trajectory(
+            t=t, position=s["body_pos"], quaternion=s["body_quat"], velocity=s["body_linvel"],
+            angular_velocity=omega, acceleration=qacc[:, :3].copy(), imu_position=s["imu_pos"],
+            imu_velocity=s["imu_linvel"], imu_acceleration=imu_acc,
+            imu_specific_force=s["imu_accelerometer"], imu_angular_rate=s["imu_gyro"],
+            cam_position=s["cam_pos"], cam_rotation=quat_to_matrix(s["cam_quat"]),
+        )
