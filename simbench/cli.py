@@ -89,6 +89,26 @@ def cmd_config_show(args) -> int:
     return 0
 
 
+@_need("sim")
+def cmd_simulate(args) -> int:
+    from simbench.bench.simulate import run_simulation
+    from simbench.scenes.presets import get_preset
+
+    preset = get_preset(args.preset)
+    if not 0 < args.duration <= 3600:
+        raise UsageError(f"--duration must be in (0, 3600] s, got {args.duration}")
+    if args.seed < 0:
+        raise UsageError(f"--seed must be >= 0, got {args.seed}")
+    out = _writable_dir(args.out)
+    metrics = run_simulation(preset, args.duration, out, args.seed)
+    for axis in ("X", "Y", "Z"):
+        r = metrics["table3"][axis]
+        print(f"{axis}: acc mean {r[2]:+.2f} std {r[3]:.3f} m/s^2, f {r[4]:.2f} Hz, "
+              f"offset max {r[5]:.2f} cm, angle range {r[13]:.2f} deg")
+    print(f"Report: {out / 'report.md'}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="simbench", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -99,6 +119,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("experiment")
     run.add_argument("--out", required=True)
     run.set_defaults(func=cmd_run)
+    sim = sub.add_parser("simulate", help="hull + IMU run of a preset, in the EuRoC layout")
+    sim.add_argument("--preset", required=True, help="pool, harbor (or pool-v1, harbor-v1)")
+    sim.add_argument("--duration", type=float, default=60.0, help="seconds (default 60)")
+    sim.add_argument("--seed", type=int, default=0)
+    sim.add_argument("--out", required=True)
+    sim.set_defaults(func=cmd_simulate)
     cfg = sub.add_parser("config", help="inspect experiment configs")
     cfg_sub = cfg.add_subparsers(dest="config_command", required=True)
     show = cfg_sub.add_parser("show", help="print an experiment fully resolved")

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from simbench.scenes.disturbance import Gusts, HeadingHold
 from simbench.scenes.bem import HydroCoefficients, default_coefficients, hydro_coefficients
 from simbench.scenes.hull import Hull
 from simbench.scenes.hydro import HydroConfig, HydroKernel
@@ -198,8 +199,10 @@ class FloatingHull:
                  seed: int | np.random.SeedSequence | None = None, *,
                  initial: InitialPose = InitialPose(), hydro: HydroConfig = HydroConfig(),
                  coefficients: HydroCoefficients | None = None,
-                 n_components: int = DEFAULT_N_COMPONENTS) -> None:
+                 n_components: int = DEFAULT_N_COMPONENTS, disturbance: Gusts | None = None,
+                 heading_hold: HeadingHold | None = None) -> None:
         self.hull, self.mount, self.dt, self.initial, self.hydro = hull, mount, dt, initial, hydro
+        self.disturbance, self.heading_hold = disturbance, heading_hold
         self.wave_field, self.seed = _field(wave_field, seed, n_components)
         self.coefficients = coefficients if coefficients is not None else self._coefficients()
         self.radiation_omegas = reference_omegas(hull, self.wave_field, self.coefficients, hydro)
@@ -231,9 +234,10 @@ class FloatingHull:
         sensors = np.empty((n, self.model.nsensordata))
         qacc = np.empty((n, self.model.nv))
         self.kernel.reset()
+        gusts = self._gusts(n * stride + 1)
         with _CALLBACK_LOCK:
             previous = mujoco.get_mjcb_passive()
-            mujoco.set_mjcb_passive(self._callback(data))
+            mujoco.set_mjcb_passive(self._callback(data, gusts))
             try:
                 for i in range(n):
                     mujoco.mj_step(self.model, data)  # sensors and qacc of the state at t_i
@@ -251,15 +255,30 @@ class FloatingHull:
                              f"got {record_hz!r}")
         return int(round(stride))
 
-    def _callback(self, data):
-        """The passive-force callback: views into data taken once, one kernel call per step."""
+    def _gusts(self, n_steps: int) -> np.ndarray | None:
+        """(n_steps, 2) roll/pitch disturbance torques (N m, body axes) or None; seeded by a
+        child of the run's seed that the wave field never uses."""
+        if self.disturbance is None:
+            return None
+        child = np.random.SeedSequence(self.seed.entropy, spawn_key=self.seed.spawn_key + (7,))
+        return self.disturbance.torques(n_steps, self.dt, child)
+
+    def _callback(self, data, gusts: np.ndarray | None = None):
+        """The passive-force callback: views into data taken once, one kernel call per step;
+        disturbance torques are added on the free joint's rotational dofs (body frame)."""
         body = self.model.body(BODY).id
         pos, rot = data.xpos[body], data.xmat[body].reshape(3, 3)
         qvel, qfrc = data.qvel, data.qfrc_passive
         force = self.kernel.generalized_force
+        dt, last = self.dt, (0 if gusts is None else len(gusts) - 1)
+        hold, yaw0 = self.heading_hold, self.initial.yaw_rad
 
         def passive(model, d) -> None:
             qfrc[:] += force(d.time, pos, rot, qvel)
+            if gusts is not None:
+                qfrc[3:5] += gusts[min(int(round(d.time / dt)), last)]
+            if hold is not None:
+                qfrc[3:6] += hold.torque(rot, qvel[3:6], yaw0)
 
         return passive
 

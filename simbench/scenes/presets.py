@@ -1,0 +1,102 @@
+"""Named, versioned scenarios calibrated to the paper's Table III: ``pool-v1``, ``harbor-v1``.
+
+The version changes whenever the meaning changes, so a table can cite an exact scenario;
+``pool`` and ``harbor`` name the latest version. What each term explains:
+- waves: JONSWAP sea (Hs, Tp, direction) realised from the case seed (heave, roll, pitch);
+- gusts: slow roll/pitch torque (harbor: 2-3 deg of roll and pitch with ~0.5 cm of heave,
+  which linear waves on this hull cannot give together);
+- vibration: band-limited accelerometer vibration at 2.5 Hz (propulsion / mount), the only
+  source of the paper's 2-3 Hz "typical frequency" (the hull's heave resonance is 1.07 Hz);
+- imu_tilt: the IMU sits in the camera housing, tilted with the camera: the paper's mean X
+  and Y readings (sea 1.07 / -0.46, pool 0.73 / -0.37 m/s^2) are gravity seen at
+  asin(X / g) = 6.3 / 4.3 deg of pitch and asin(Y / g) = -2.7 / -2.2 deg of roll.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from simbench.errors import ConfigError
+from simbench.wave import Spectrum
+
+from .disturbance import Gusts, HeadingHold
+from .imu import STANDARD_GRAVITY, Z_DOWN_AXES, ImuModel, ImuNoise, Vibration
+from .usv_g import Mount
+
+
+CALIBRATED_ACCEL_BIAS = 0.05
+"""Turn-on accelerometer bias std (m/s^2) after a user calibration of the D435i IMU: the
+paper's mean readings (Z -9.68 / -9.70) leave no room for the BMI055's raw +-70 mg."""
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A scenario. Lengths in m, times in s, angles in rad.
+
+    hs, tp, gamma, direction: the JONSWAP sea; water_depth: None = deep; gusts: slow torque
+    or None; vibration: IMU vibration or None; imu_tilt: (roll, pitch) of the IMU against
+    the body; mount: camera mount; paper_row: the Table III scenario it is calibrated to.
+    """
+
+    name: str
+    hs: float
+    tp: float
+    gamma: float = 3.3
+    direction: float = 0.0
+    water_depth: float | None = None
+    gusts: Gusts | None = None
+    vibration: Vibration | None = None
+    imu_tilt: tuple[float, float] = (0.0, 0.0)
+    mount: Mount = field(default_factory=Mount)
+    paper_row: str = "pool"
+    accel_bias_std: float = CALIBRATED_ACCEL_BIAS
+    heading_hold: HeadingHold | None = field(default_factory=HeadingHold)
+
+    @property
+    def spectrum(self) -> Spectrum:
+        return Spectrum.jonswap(self.hs, self.tp, self.gamma, mean_direction=self.direction)
+
+    def imu_axes(self) -> np.ndarray:
+        """Sensor-from-site rotation: the paper's z-down axes, tilted by imu_tilt, chosen so
+        that a nose-down tilt reads +g sin(pitch) on X as the paper's X means do."""
+        roll, pitch = self.imu_tilt
+        cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+        ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+        rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+        return np.array(Z_DOWN_AXES) @ ry @ rx
+
+    def imu_model(self, noise: ImuNoise | None = None) -> ImuModel:
+        """The D435i IMU of this scenario (its vibration replaces ``noise``'s)."""
+        noise = replace(noise or ImuNoise(accel_bias_std=self.accel_bias_std),
+                        vibration=self.vibration)
+        return ImuModel(noise=noise, axes=self.imu_axes())
+
+
+def _tilt(x_mean: float, y_mean: float) -> tuple[float, float]:
+    return (math.asin(y_mean / STANDARD_GRAVITY), math.asin(x_mean / STANDARD_GRAVITY))
+
+
+PRESETS = {
+    "pool-v1": Preset(
+        name="pool-v1", hs=0.040, tp=1.8, direction=math.radians(65.0), water_depth=0.4,
+        vibration=Vibration(rms=0.08, centre_hz=2.5, bandwidth_hz=0.4),
+        imu_tilt=_tilt(0.73, -0.37), mount=Mount(pitch_rad=math.radians(25.0)), paper_row="pool"),
+    "harbor-v1": Preset(
+        name="harbor-v1", hs=0.003, tp=2.0, direction=math.radians(45.0),
+        gusts=Gusts(roll_torque_rms=0.55, pitch_torque_rms=1.4),
+        vibration=Vibration(rms=0.05, centre_hz=2.5, bandwidth_hz=0.4),
+        imu_tilt=_tilt(1.07, -0.46), mount=Mount(pitch_rad=math.radians(25.0)), paper_row="sea"),
+}
+ALIASES = {"pool": "pool-v1", "harbor": "harbor-v1"}
+
+
+def get_preset(name: str) -> Preset:
+    """The preset called ``name`` (a versioned name or an alias); ConfigError otherwise."""
+    key = ALIASES.get(name, name)
+    if key not in PRESETS:
+        allowed = ", ".join(sorted(PRESETS) + sorted(ALIASES))
+        raise ConfigError(f"preset: unknown preset {name!r}; allowed: {allowed}")
+    return PRESETS[key]

@@ -1,0 +1,92 @@
+"""Presets, the simulate command's EuRoC files, Table III and Algorithm 1 against truth."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from simbench.bench.heave_score import series
+from simbench.bench.simulate import GT_HEADER, simulate, write_euroc_imu
+from simbench.bench.table3 import table3
+from simbench.errors import ConfigError
+from simbench.scenes.imu import EUROC_IMU_HEADER
+from simbench.scenes.presets import PRESETS, get_preset
+
+
+@pytest.fixture(scope="module")
+def harbor_run():
+    return simulate(get_preset("harbor"), 12.0, seed=3)
+
+
+def test_unknown_preset_lists_the_allowed_names():
+    with pytest.raises(ConfigError, match="pool-v1"):
+        get_preset("lake")
+    assert get_preset("pool") is PRESETS["pool-v1"]
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_every_preset_is_deterministic(name):
+    a = simulate(PRESETS[name], 2.0, seed=5)
+    b = simulate(PRESETS[name], 2.0, seed=5)
+    assert np.array_equal(a.trajectory.position, b.trajectory.position)
+    assert np.array_equal(a.streams.accel.values, b.streams.accel.values)
+    c = simulate(PRESETS[name], 2.0, seed=6)
+    assert not np.array_equal(a.streams.accel.values, c.streams.accel.values)
+
+
+def test_euroc_files_parse_with_the_exact_headers(tmp_path, harbor_run):
+    write_euroc_imu(tmp_path, harbor_run)
+    for folder, header, cols in (("imu0", EUROC_IMU_HEADER, 7), ("imu0_clean", EUROC_IMU_HEADER, 7),
+                                 ("state_groundtruth_estimate0", GT_HEADER, 17)):
+        lines = (tmp_path / "mav0" / folder / "data.csv").read_text().splitlines()
+        assert lines[0] == header
+        rows = list(csv.reader(lines[1:]))
+        assert all(len(r) == cols for r in rows)
+        stamps = np.array([int(r[0]) for r in rows])
+        assert np.all(np.diff(stamps) > 0)
+        assert abs(np.median(np.diff(stamps)) - 4e6) < 1e3  # 250 Hz
+    gt = np.loadtxt(tmp_path / "mav0/state_groundtruth_estimate0/data.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(np.linalg.norm(gt[:, 4:8], axis=1), 1.0, atol=1e-8)
+    imu = np.loadtxt(tmp_path / "mav0/imu0_clean/data.csv", delimiter=",", skiprows=1)
+    # the paper's frame: Z reads about -g at rest, X the camera tilt (Table III sea: +1.07)
+    assert np.mean(imu[:, 6]) == pytest.approx(-9.68, abs=0.1)
+    assert np.mean(imu[:, 4]) == pytest.approx(1.07, abs=0.15)
+
+
+def test_ground_truth_gravity_matches_the_clean_accelerometer(harbor_run):
+    """Rotating W's specific force of a resting IMU (0, 0, +g) by the GT quaternion gives the
+    clean accelerometer's mean reading."""
+    from simbench.bench.simulate import ground_truth
+    from simbench.scenes.floating import quat_to_matrix
+
+    t = harbor_run.trajectory.t[0] + np.arange(len(harbor_run.streams.accel.t_ns)) / 250.0
+    gt = ground_truth(harbor_run, t)
+    f_s = np.einsum("nji,j->ni", quat_to_matrix(gt["q"]), [0.0, 0.0, 9.80665])
+    np.testing.assert_allclose(f_s.mean(0), harbor_run.streams.accel.clean.mean(0), atol=0.05)
+
+
+def test_harbor_preset_reproduces_table3_sea_row(harbor_run):
+    acc = harbor_run.streams.accel
+    tr = harbor_run.trajectory
+    t = table3(acc.values, acc.rate_hz, np.column_stack([tr.roll, tr.pitch, tr.yaw]))
+    z = t.rows["Z"]
+    assert z[2] == pytest.approx(-9.68, abs=0.1)       # mean
+    assert 2.0 <= z[4] <= 3.0                           # typical frequency from the vibration
+    assert 0.2 < z[5] < 1.2                             # offset max (cm), paper 0.57
+
+
+def test_debiased_algorithm1_beats_nominal_gravity(harbor_run):
+    nominal = series(harbor_run, 2.0, -9.80665, clean=False).stats()
+    debiased = series(harbor_run, 2.0, "mean", clean=False).stats()
+    assert abs(debiased["bias_m"]) < abs(nominal["bias_m"]) / 5
+    assert debiased["mae_m"] < 0.01
+
+
+def test_simulate_cli(tmp_path):
+    from simbench.cli import main
+
+    assert main(["simulate", "--preset", "harbor", "--duration", "3", "--out", str(tmp_path)]) == 0
+    for f in ("mav0/imu0/data.csv", "metrics.json", "report.md", "tables/table3_sea.md",
+              "tables/heave_harbor-v1.md", "figures/heave_harbor-v1.png"):
+        assert (tmp_path / f).is_file(), f
+    assert main(["simulate", "--preset", "nope", "--out", str(tmp_path)]) == 2
