@@ -117,7 +117,10 @@ class Fig11Scans(RenderedScene):
 
     kind: Literal["fig11_scans"] = "fig11_scans"
     name: str = "fig11_scans"
-    time_s: float = Field(0.5, ge=0.0)
+    time_s: float = Field(0.5, ge=0.0, le=600.0)
+    pose: Literal["fixed", "hull"] = Field("fixed", description="camera fixed above calm "
+                                           "level, or riding the simulated hull of `preset`")
+    preset: Literal["pool", "harbor", "pool-v1", "harbor-v1"] = "pool"
     heave_range_m: float = Field(0.0138, ge=0.0, le=1.0)
     draft_change_m: float = Field(0.0357, ge=0.0, le=1.0)
     draft_m: float = Field(0.065, gt=0.0, le=1.0)

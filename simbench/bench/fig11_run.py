@@ -16,6 +16,7 @@ from . import fig11
 from .io import write_table
 from .pipeline import process, scans_for
 from .scoring import score_frame
+from .simulate import simulate
 
 
 def _params(cfg) -> ScanParams:
@@ -30,6 +31,8 @@ def run_fig11(cfg, out: Path) -> dict:
     rig = StereoRig.d435i(cfg.camera_height_m, np.radians(cfg.pitch_deg), resolution=cfg.resolution)
     wave = WaveField.from_spectrum(Spectrum.jonswap(cfg.hs_m, cfg.tp_s), 64, seed=cfg.seed) \
         if cfg.hs_m > 0 else None
+    if cfg.pose == "hull":
+        rig, wave = _riding(cfg, rig)
     surface = FrozenSurface(wave, cfg.time_s) if wave is not None else None
     frame = render_stereo(scene_parts(layout, wave, cfg.time_s), rig, cfg.spp, seed=cfg.seed,
                           surface=surface)
@@ -54,6 +57,22 @@ def run_fig11(cfg, out: Path) -> dict:
                 "obstacles only, so every safe-but-shallow-looking cluster is a false alarm).")
     _depth_table(out, metrics["depth"])
     return metrics
+
+
+def _riding(cfg, rig: StereoRig):
+    """The rig on the simulated hull at cfg.time_s (bow mount, height and pitch from the
+    config; the hull starts with its bow over the scene's origin), and the hull's waves."""
+    from dataclasses import replace
+
+    from simbench.scenes import InitialPose
+    from simbench.scenes.presets import get_preset
+    from simbench.scenes.usv_g import Mount
+
+    preset = get_preset(cfg.preset)
+    mount = Mount(height_m=cfg.camera_height_m, pitch_rad=float(np.radians(cfg.pitch_deg)))
+    run = simulate(replace(preset, mount=mount), cfg.time_s + 0.01, cfg.seed,
+                   initial=InitialPose(x_m=-mount.x_m))
+    return rig.moved(*run.camera_pose(cfg.time_s)), run.wave_field
 
 
 def _pct(x) -> float | str:

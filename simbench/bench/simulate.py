@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from simbench.scenes import FloatingHull
+from simbench.scenes import FloatingHull, InitialPose
 from simbench.scenes.floating import quat_to_matrix
 from simbench.scenes.imu import EUROC_IMU_HEADER, ImuStreams
 from simbench.scenes.presets import Preset
@@ -36,20 +36,28 @@ class SimRun:
     streams: ImuStreams
     seed: int
     axes: np.ndarray
+    wave_field: WaveField
+
+    def camera_pose(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(left camera centre in W, world-from-camera rotation) at the sample nearest t_s:
+        the hull pose times the mount (the trajectory's cam site)."""
+        i = int(np.argmin(np.abs(self.trajectory.t - t_s)))
+        return self.trajectory.cam_position[i], self.trajectory.cam_rotation[i]
 
 
-def simulate(preset: Preset, duration_s: float, seed: int = 0, n_components: int = 64) -> SimRun:
-    """Run the hull of ``preset`` for ``duration_s`` s and sample its IMU."""
+def simulate(preset: Preset, duration_s: float, seed: int = 0, n_components: int = 64,
+             initial: InitialPose = InitialPose()) -> SimRun:
+    """Run the hull of ``preset`` for ``duration_s`` s from ``initial`` and sample its IMU."""
     if not duration_s > 0:
         raise ValueError(f"duration_s must be > 0 s, got {duration_s}")
     waves, imu = np.random.SeedSequence(seed).spawn(2)
     field = WaveField.from_spectrum(preset.spectrum, n_components, waves, depth=preset.water_depth)
-    hull = FloatingHull(wave_field=field, mount=preset.mount, seed=waves,
+    hull = FloatingHull(wave_field=field, mount=preset.mount, seed=waves, initial=initial,
                         disturbance=preset.gusts, heading_hold=preset.heading_hold)
     traj = hull.run(duration_s, record_hz=1000.0)
     model = preset.imu_model()
     streams = model.sample(traj.t, traj.imu_specific_force, traj.imu_angular_rate, imu)
-    return SimRun(preset, traj, streams, seed, np.asarray(model.axes))
+    return SimRun(preset, traj, streams, seed, np.asarray(model.axes), field)
 
 
 def _rows(t_ns: np.ndarray, *cols: np.ndarray) -> str:

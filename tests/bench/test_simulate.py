@@ -90,3 +90,13 @@ def test_simulate_cli(tmp_path):
               "tables/heave_harbor-v1.md", "figures/heave_harbor-v1.png"):
         assert (tmp_path / f).is_file(), f
     assert main(["simulate", "--preset", "nope", "--out", str(tmp_path)]) == 2
+
+
+def test_camera_pose_rides_the_hull(harbor_run):
+    from simbench.algorithms.camera import look_rotation
+
+    c0, r0 = harbor_run.camera_pose(0.0)
+    np.testing.assert_allclose(c0, [0.41, 0.0, 0.085], atol=1e-9)
+    np.testing.assert_allclose(r0, look_rotation(get_preset("harbor").mount.pitch_rad), atol=1e-9)
+    c1, r1 = harbor_run.camera_pose(10.0)
+    assert np.linalg.norm(c1 - c0) > 1e-4 and not np.allclose(r1, r0)
