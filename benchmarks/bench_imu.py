@@ -9,13 +9,11 @@ Run ``python benchmarks/bench_imu.py``; ``run()`` returns the numbers.
 
 from __future__ import annotations
 
-import os
-import platform
-import time
 from dataclasses import replace
 
 import numpy as np
 
+from _common import best, machine
 from simbench.scenes.imu import ImuModel, ImuNoise, Vibration
 
 PHYSICS_HZ, DURATION_S, REPEATS = 1000.0, 60.0, 7
@@ -32,29 +30,13 @@ def _truth() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return t, f, w
 
 
-def _best(work, repeats: int = REPEATS) -> float:
-    """Shortest wall time of `repeats` calls of work() after one warm-up call, s."""
-    work()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        work()
-        times.append(time.perf_counter() - start)
-    return min(times)
-
-
-def machine() -> str:
-    """Architecture, core count and numpy version of this run."""
-    return f"{platform.machine()}, {os.cpu_count()} cores, numpy {np.__version__}"
-
-
 def run() -> dict:
     """{'name', 'machine', 'sample_s', 'baseline_s', 'ratio'}: sample() cost over np.interp's."""
     t, f, w = _truth()
     model = ImuModel(replace(ImuNoise(), vibration=Vibration(rms=0.05)))
-    sample_s = _best(lambda: model.sample(t, f, w, seed=0))
+    sample_s = best(lambda: model.sample(t, f, w, seed=0), REPEATS)
     instants = np.arange(np.floor(t[-1] * model.accel_hz) + 1) / model.accel_hz
-    baseline_s = _best(lambda: np.interp(instants, t, f[:, 0]), repeats=5 * REPEATS)
+    baseline_s = best(lambda: np.interp(instants, t, f[:, 0]), 5 * REPEATS)
     return {
         "name": "imu_sample_60s_1khz",
         "machine": machine(),

@@ -1,0 +1,51 @@
+"""Rendering costs on one 848x480 fig. 11 frame, as ratios to baselines measured in this run.
+
+- split integrator (4 spp) vs Mitsuba's volpath reference (4 spp): one image each;
+- per-pixel truth (ray casts + Fermat apparent depth) vs the split image;
+- multi-row SGBM vs plain SGBM on the rendered pair.
+The first render of a process pays the JIT compile; every case is timed after a warm-up.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from _common import best, machine
+
+
+def run() -> list[dict]:
+    from simbench.algorithms.camera import StereoRig
+    from simbench.algorithms.stereo import match, match_multirow
+    from simbench.render import scene_parts, split_integrator
+    from simbench.render.mitsuba_scene import build_scene
+    from simbench.render.stereo_render import integrator_dict, render_linear, to_mono8
+    from simbench.render.truth import pixel_truth
+    from simbench.render.variant import mitsuba
+    from simbench.scenes.layout import fig11_layout
+
+    mi = mitsuba()
+    split_integrator.register(mi)
+    parts = scene_parts(fig11_layout(0))
+    rig = StereoRig.d435i(0.085, np.radians(25))
+    built = {k: build_scene(mi, parts, rig, integrator_dict(parts, k), 4, 0) for k in ("fresnel_split", "path")}
+    times = {k: best(lambda b=b: render_linear(mi, b, 0, 4, 0), 2) for k, b in built.items()}
+    t_truth = best(lambda: pixel_truth(mi, built["fresnel_split"], rig, 1.333), 2)
+    left = to_mono8(render_linear(mi, built["fresnel_split"], 0, 4, 0))
+    right = to_mono8(render_linear(mi, built["fresnel_split"], 1, 4, 1))
+    t_sgbm = best(lambda: match(left, right), 3)
+    t_multi = best(lambda: match_multirow(left, right), 1)
+    variant = mi.variant()
+    return [
+        {"name": f"split_integrator_4spp ({variant})", "seconds": times["fresnel_split"],
+         "baseline_s": times["path"], "ratio": times["fresnel_split"] / times["path"]},
+        {"name": "pixel_truth_frame", "seconds": t_truth, "baseline_s": times["fresnel_split"],
+         "ratio": t_truth / times["fresnel_split"]},
+        {"name": "match_multirow_frame", "seconds": t_multi, "baseline_s": t_sgbm,
+         "ratio": t_multi / t_sgbm},
+    ]
+
+
+if __name__ == "__main__":
+    print(f"machine: {machine()}")
+    for r in run():
+        print(f"{r['name']}: {r['seconds']:.3f} s, baseline {r['baseline_s']:.3f} s, ratio {r['ratio']:.2f}")
