@@ -109,6 +109,37 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+@_need("render")
+def cmd_generate(args) -> int:
+    from simbench.bench.datasets import DatasetError, GenerateConfig, clean_partial, generate
+    from simbench.scenes.presets import get_preset
+
+    get_preset(args.preset)
+    cfg = GenerateConfig(preset=args.preset, duration_s=args.duration, fps=args.fps,
+                         seed=args.seed, layout=args.layout or args.preset.split("-")[0],
+                         resolution=tuple(args.resolution), spp=args.spp)
+    out = Path(args.out)
+    _writable_dir(str(out.parent))
+    if args.restart:
+        clean_partial(out)
+    try:
+        path = generate(cfg, out, progress=not args.quiet)
+    except DatasetError as err:
+        raise UsageError(str(err)) from None
+    print(f"Dataset: {path} ({len(cfg.frame_times)} frames)")
+    return 0
+
+
+def cmd_verify(args) -> int:
+    from simbench.bench.dataset_reader import verify
+
+    problems = verify(args.dataset)
+    for p in problems:
+        print(p)
+    print(f"{args.dataset}: {'OK' if not problems else f'{len(problems)} problem(s)'}")
+    return 1 if problems else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="simbench", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -125,6 +156,22 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--seed", type=int, default=0)
     sim.add_argument("--out", required=True)
     sim.set_defaults(func=cmd_simulate)
+    gen = sub.add_parser("generate", help="a stereo + IMU + truth dataset in the EuRoC layout")
+    gen.add_argument("--preset", required=True, help="pool, harbor (or pool-v1, harbor-v1)")
+    gen.add_argument("--duration", type=float, default=10.0, help="seconds (default 10)")
+    gen.add_argument("--fps", type=float, default=10.0, help="camera rate, Hz (default 10)")
+    gen.add_argument("--seed", type=int, default=0)
+    gen.add_argument("--layout", choices=("harbor", "pool", "fig11"), default=None,
+                     help="obstacle layout (default: the preset's)")
+    gen.add_argument("--resolution", type=int, nargs=2, default=(848, 480), metavar=("W", "H"))
+    gen.add_argument("--spp", type=int, default=4)
+    gen.add_argument("--restart", action="store_true", help="discard a partial build, start clean")
+    gen.add_argument("--quiet", action="store_true", help="no progress bar")
+    gen.add_argument("--out", required=True)
+    gen.set_defaults(func=cmd_generate)
+    ver = sub.add_parser("verify", help="check a dataset's files, hashes, headers and timestamps")
+    ver.add_argument("dataset")
+    ver.set_defaults(func=cmd_verify)
     cfg = sub.add_parser("config", help="inspect experiment configs")
     cfg_sub = cfg.add_subparsers(dest="config_command", required=True)
     show = cfg_sub.add_parser("show", help="print an experiment fully resolved")

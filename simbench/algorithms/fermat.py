@@ -83,23 +83,31 @@ def _path_gradient(qxy, c, s, n, surface):
 
 
 def _height_field_crossing(c, s, n, surface, tol=1e-12, step=1e-7):
-    q = _flat_crossing(c, s, n, 0.0)[..., :2]
+    """2-D Newton on the path-length gradient from the flat-water crossing, iterating only on
+    the points not yet converged (finite-difference Jacobian of the analytic gradient)."""
+    q = _flat_crossing(c, s, n, 0.0)[..., :2].reshape(-1, 2)
+    cf, sf = c.reshape(-1, 3), s.reshape(-1, 3)
+    done = np.zeros(len(q), bool)
+    act = np.flatnonzero(np.isfinite(q).all(-1))
     for _ in range(_MAX_ITER // 2):
-        g, _ = _path_gradient(q, c, s, n, surface)
-        gx, _ = _path_gradient(q + [step, 0.0], c, s, n, surface)
-        gy, _ = _path_gradient(q + [0.0, step], c, s, n, surface)
-        j00, j10 = (gx - g)[..., 0] / step, (gx - g)[..., 1] / step
-        j01, j11 = (gy - g)[..., 0] / step, (gy - g)[..., 1] / step
+        if act.size == 0:
+            break
+        qa, ca, sa = q[act], cf[act], sf[act]
+        g, _ = _path_gradient(qa, ca, sa, n, surface)
+        gx, _ = _path_gradient(qa + [step, 0.0], ca, sa, n, surface)
+        gy, _ = _path_gradient(qa + [0.0, step], ca, sa, n, surface)
+        j00, j10 = (gx - g)[:, 0] / step, (gx - g)[:, 1] / step
+        j01, j11 = (gy - g)[:, 0] / step, (gy - g)[:, 1] / step
         with np.errstate(divide="ignore", invalid="ignore"):
             det = j00 * j11 - j01 * j10
-            dq = np.stack([(j11 * g[..., 0] - j01 * g[..., 1]) / det,
-                           (j00 * g[..., 1] - j10 * g[..., 0]) / det], -1)
-        q = q - dq
-        if np.all(~(np.abs(dq) > tol)):
-            break
-    ok = np.all(np.abs(dq) <= 1e3 * tol, axis=-1)
-    _, point = _path_gradient(q, c, s, n, surface)
-    return np.where(ok[..., None], point, np.nan)
+            dq = np.stack([(j11 * g[:, 0] - j01 * g[:, 1]) / det,
+                           (j00 * g[:, 1] - j10 * g[:, 0]) / det], -1)
+        q[act] = qa - dq
+        conv = np.all(np.abs(dq) <= tol, axis=-1)
+        done[act[conv]] = True
+        act = act[~conv & np.isfinite(dq).all(-1)]
+    _, point = _path_gradient(q, cf, sf, n, surface)
+    return np.where(done[:, None], point, np.nan).reshape(s.shape)
 
 
 def surface_crossing(camera_center, points_w, n_water: float,

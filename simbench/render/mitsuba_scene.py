@@ -8,6 +8,7 @@ Mitsuba is imported through ``variant.mitsuba()`` only.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -98,6 +99,11 @@ def _diffuse(mi, texture: np.ndarray, albedo: float) -> dict:
                                                 "raw": True}}
 
 
+@lru_cache(maxsize=8)
+def _sky_bitmap(sky: Sky) -> np.ndarray:
+    return sky.bitmap()
+
+
 def sensor_dict(mi, cam: PinholeCamera, spp: int, seed: int) -> dict:
     """Mitsuba perspective sensor matching a PinholeCamera (square pixels, centred principal
     point: cx = (W - 1) / 2 in our pixel-centre convention is Mitsuba's default centre)."""
@@ -131,7 +137,7 @@ def build_scene(mi, parts: SceneParts, rig: StereoRig, integrator: dict, spp: in
     for obj_id, mesh, tex, albedo in parts.obstacles:
         shapes[f"obj_{obj_id}"] = _mesh(mi, f"obj_{obj_id}", mesh, _diffuse(mi, tex, albedo))
     scene_dict = {"type": "scene", "integrator": integrator,
-                  "sky": {"type": "envmap", "bitmap": mi.Bitmap(parts.sky.bitmap()),
+                  "sky": {"type": "envmap", "bitmap": mi.Bitmap(_sky_bitmap(parts.sky)),
                           "to_world": mi.ScalarTransform4f(ENVMAP_TO_WORLD.tolist())},
                   "left": sensor_dict(mi, rig.left, spp, seed),
                   "right": sensor_dict(mi, rig.right, spp, seed + 1), **shapes}

@@ -1,0 +1,132 @@
+"""Reading and verifying EuRoC-layout datasets written by ``datasets.generate``.
+
+``open_dataset(path)`` refuses a partial dataset (no COMPLETE marker) and yields
+synchronised frames: images, depths, object ids, the ground-truth pose at the frame time,
+and the IMU rows since the previous frame. ``verify(path)`` checks every file's hash,
+every CSV header and timestamp monotonicity, and lists what is missing or corrupt.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+
+from simbench.scenes.imu import EUROC_IMU_HEADER
+
+from .datasets import CAM_HEADER, FOLDERS, DatasetError, KALIBR_IMU_HEADER, _sha256
+from .simulate import GT_HEADER
+
+HEADERS = {**{f"mav0/{f}/data.csv": CAM_HEADER for f in FOLDERS},
+           "mav0/imu0/data.csv": EUROC_IMU_HEADER, "mav0/imu0_clean/data.csv": EUROC_IMU_HEADER,
+           "mav0/state_groundtruth_estimate0/data.csv": GT_HEADER, "imu0.csv": KALIBR_IMU_HEADER}
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """One synchronised frame. t_ns: timestamp; left, right: uint8 (H, W); depth, apparent:
+    float32 z-depth (m, left camera); objects: uint16 ids; pose: ground-truth row
+    (p xyz, q wxyz, v xyz, b_w, b_a) at t_ns; imu: (n, 7) rows (t_ns, w xyz, a xyz) in
+    (previous frame, this frame]."""
+
+    t_ns: int
+    left: np.ndarray
+    right: np.ndarray
+    depth: np.ndarray
+    apparent: np.ndarray
+    objects: np.ndarray
+    pose: np.ndarray
+    imu: np.ndarray
+
+
+def _csv(path: Path) -> np.ndarray:
+    """Rows of an EuRoC CSV as float64 except column 0, parsed exactly as int64 (ns)."""
+    lines = path.read_text().splitlines()[1:]
+    stamps = np.array([int(line.split(",", 1)[0]) for line in lines], dtype=np.int64)
+    vals = np.array([[float(v) for v in line.split(",")[1:]] for line in lines])
+    return stamps, vals
+
+
+class Dataset:
+    """A complete dataset; iterate for frames. ``manifest`` holds its config and versions."""
+
+    def __init__(self, path: Path | str):
+        self.path = Path(path)
+        if not (self.path / "COMPLETE").is_file():
+            raise DatasetError(f"{self.path}: partial dataset (no COMPLETE marker); regenerate it")
+        self.manifest = json.loads((self.path / "manifest.json").read_text())
+        mav = self.path / "mav0"
+        self.frame_stamps = _csv_stamps(mav / "cam0" / "data.csv")
+        self.imu_t, self.imu = _csv(mav / "imu0" / "data.csv")
+        self.gt_t, self.gt = _csv(mav / "state_groundtruth_estimate0" / "data.csv")
+
+    def __len__(self) -> int:
+        return len(self.frame_stamps)
+
+    def __iter__(self) -> Iterator[Frame]:
+        prev = -np.inf
+        for ns in self.frame_stamps:
+            yield self.frame(ns, prev)
+            prev = ns
+
+    def frame(self, ns: int, prev: float = -np.inf) -> Frame:
+        import cv2
+
+        from simbench.render.exr import read_depth_exr
+
+        mav = self.path / "mav0"
+        img = lambda f, flag: cv2.imread(str(mav / f / "data" / f"{ns}.png"), flag)  # noqa: E731
+        sel = (self.imu_t > prev) & (self.imu_t <= ns)
+        pose = np.array([np.interp(ns, self.gt_t, self.gt[:, k]) for k in range(self.gt.shape[1])])
+        return Frame(int(ns), img("cam0", cv2.IMREAD_GRAYSCALE), img("cam1", cv2.IMREAD_GRAYSCALE),
+                     read_depth_exr(mav / "depth0" / "data" / f"{ns}.exr")[0],
+                     read_depth_exr(mav / "apparent0" / "data" / f"{ns}.exr")[0],
+                     img("objects0", cv2.IMREAD_UNCHANGED), pose,
+                     np.column_stack([self.imu_t[sel], self.imu[sel]]))
+
+
+def _csv_stamps(path: Path) -> np.ndarray:
+    return np.array([int(line.split(",", 1)[0]) for line in path.read_text().splitlines()[1:]],
+                    dtype=np.int64)
+
+
+def open_dataset(path: Path | str) -> Dataset:
+    """The dataset at ``path``; DatasetError if it is partial."""
+    return Dataset(path)
+
+
+def verify(path: Path | str) -> list[str]:
+    """Problems found (empty = the dataset is intact). Reads, never writes."""
+    root = Path(path)
+    problems = []
+    if not (root / "COMPLETE").is_file():
+        problems.append("COMPLETE marker missing: partial dataset")
+    try:
+        files = json.loads((root / "manifest.json").read_text())["files"]
+    except (OSError, ValueError, KeyError) as err:
+        return problems + [f"manifest.json unreadable: {err}"]
+    for rel, digest in sorted(files.items()):
+        p = root / rel
+        if not p.is_file():
+            problems.append(f"missing: {rel}")
+        elif _sha256(p) != digest:
+            problems.append(f"corrupt (sha256 mismatch): {rel}")
+    for rel, header in HEADERS.items():
+        p = root / rel
+        if not p.is_file():
+            continue
+        lines = p.read_text().splitlines()
+        if not lines or lines[0] != header:
+            problems.append(f"bad header: {rel}")
+            continue
+        try:
+            stamps = np.array([int(line.split(",", 1)[0]) for line in lines[1:]], dtype=np.int64)
+        except ValueError:
+            problems.append(f"unparsable timestamp: {rel}")
+            continue
+        if np.any(np.diff(stamps) <= 0):
+            problems.append(f"timestamps not strictly increasing: {rel}")
+    return problems

@@ -1,0 +1,277 @@
+"""Datasets in the EuRoC / ASL layout (DESIGN.md section 5): writer, reader and verifier.
+
+``generate`` builds the dataset in ``<out>.partial`` (frames written as they are rendered,
+each file atomically), writes ``manifest.json`` (config, seed, versions, render variant,
+sha256 of every file) and ``COMPLETE`` last, then renames the folder into place: a folder
+named like the dataset is always complete. A rerun after a crash resumes in the partial
+folder, skipping frames whose files are all there (renders are deterministic).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import platform
+import shutil
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from simbench.errors import ConfigError
+
+from .io import atomic_write_bytes, atomic_write_text, write_json
+
+CAM_HEADER = "#timestamp [ns],filename"
+KALIBR_IMU_HEADER = "timestamp,omega_x,omega_y,omega_z,alpha_x,alpha_y,alpha_z"
+FOLDERS = ("cam0", "cam1", "depth0", "apparent0", "objects0")
+LAYOUTS = ("harbor", "pool", "fig11")
+
+
+class DatasetError(ValueError):
+    """A dataset that is partial, missing files or corrupt."""
+
+
+@dataclass(frozen=True)
+class GenerateConfig:
+    """What to generate. preset: 'harbor' / 'pool' (or versioned); duration_s, fps: length
+    and camera rate; layout: obstacle layout ('harbor', 'pool', 'fig11'); resolution, spp:
+    rendering; seed: root seed (waves, IMU noise, layout, rendering)."""
+
+    preset: str = "harbor"
+    duration_s: float = 10.0
+    fps: float = 10.0
+    seed: int = 0
+    layout: str = "harbor"
+    resolution: tuple[int, int] = (848, 480)
+    spp: int = 4
+
+    def __post_init__(self) -> None:
+        if not 0 < self.duration_s <= 3600:
+            raise ConfigError(f"duration_s: must be in (0, 3600] s, got {self.duration_s}")
+        if not 0 < self.fps <= 90:
+            raise ConfigError(f"fps: must be in (0, 90] Hz (the D435i tops out at 90), got {self.fps}")
+        if self.layout not in LAYOUTS:
+            raise ConfigError(f"layout: must be one of {LAYOUTS}, got {self.layout!r}")
+        if self.seed < 0:
+            raise ConfigError(f"seed: must be >= 0, got {self.seed}")
+        if self.spp < 1:
+            raise ConfigError(f"spp: must be >= 1, got {self.spp}")
+
+    @property
+    def frame_times(self) -> np.ndarray:
+        """Frame times (s) from 0, every 1/fps, within the duration."""
+        return np.arange(int(np.floor(self.duration_s * self.fps + 1e-9))) / self.fps
+
+
+def _layout(cfg: GenerateConfig):
+    from simbench.scenes import layout as L
+
+    return {"harbor": L.harbor_layout, "pool": L.pool_layout, "fig11": L.fig11_layout}[cfg.layout](cfg.seed)
+
+
+def _yaml(d: dict) -> str:
+    lines = []
+    for k, v in d.items():
+        if isinstance(v, dict):
+            lines.append(f"{k}:")
+            lines += [f"  {kk}: {json.dumps(vv)}" for kk, vv in v.items()]
+        else:
+            lines.append(f"{k}: {json.dumps(v) if not isinstance(v, str) else v}")
+    return "\n".join(lines) + "\n"
+
+
+def _t_bs(rot: np.ndarray, pos: np.ndarray) -> dict:
+    m = np.eye(4)
+    m[:3, :3], m[:3, 3] = rot, pos
+    return {"cols": 4, "rows": 4, "data": [float(f"{v:.12g}") for v in m.ravel()]}
+
+
+def _sensor_yamls(cfg: GenerateConfig, rig, preset, imu_axes, noise_fields, imu_rate) -> dict:
+    mount = preset.mount
+    cam = rig.left
+    common = {"camera_model": "pinhole", "intrinsics": [cam.fx, cam.fy, cam.cx, cam.cy],
+              "distortion_model": "radial-tangential", "distortion_coefficients": [0.0] * 4}
+    out = {}
+    for k, (name, offset) in enumerate((("cam0", 0.0), ("cam1", rig.baseline))):
+        pos = mount.position + mount.camera_rotation[:, 0] * offset
+        out[name] = {"sensor_type": "camera", "comment": f"D435i {'left' if k == 0 else 'right'} "
+                     "imager (rendered, rectified, 8-bit mono)",
+                     "T_BS": _t_bs(mount.camera_rotation, pos), "rate_hz": cfg.fps,
+                     "resolution": [cam.width, cam.height], **common}
+    imu = {"sensor_type": "imu", "comment": "D435i BMI055 (simulated); axes: the paper's, z down",
+           "T_BS": _t_bs(np.asarray(imu_axes).T, mount.position), "rate_hz": imu_rate, **noise_fields}
+    out["imu0"] = imu
+    out["imu0_clean"] = {**imu, "comment": "the same IMU without noise, bias or vibration"}
+    out["state_groundtruth_estimate0"] = {"sensor_type": "visual-inertial", "comment": "truth of "
+                                          "the imu0 sensor frame S in the world R (z up)",
+                                          "T_BS": _t_bs(np.eye(3), np.zeros(3))}
+    for name, what in (("depth0", "true z-depth (m) of the first opaque surface along the "
+                        "refracted path, left camera frame, float32 EXR, NaN = none"),
+                       ("apparent0", "apparent z-depth (m) a rectified stereo pair measures "
+                        "(refraction-distorted), left camera frame, float32 EXR, NaN = invalid"),
+                       ("objects0", "obstacle id per left pixel, uint16 PNG, 0 = none")):
+        out[name] = {"sensor_type": "camera", "comment": what,
+                     "T_BS": _t_bs(mount.camera_rotation, mount.position), "rate_hz": cfg.fps,
+                     "resolution": [cam.width, cam.height], **common}
+    return out
+
+
+def _png(path: Path, img: np.ndarray) -> None:
+    import cv2
+
+    ok, buf = cv2.imencode(".png", img)
+    if not ok:
+        raise DatasetError(f"could not encode {path}")
+    atomic_write_bytes(path, buf.tobytes())
+
+
+def _frame_done(mav: Path, name: str) -> bool:
+    return all((mav / f / "data" / (name + (".exr" if f in ("depth0", "apparent0") else ".png"))).exists()
+               for f in FOLDERS)
+
+
+def _write_frame(mav: Path, name: str, frame) -> None:
+    from simbench.render.exr import write_depth_exr
+
+    _png(mav / "cam0" / "data" / f"{name}.png", frame.left)
+    _png(mav / "cam1" / "data" / f"{name}.png", frame.right)
+    t = frame.truth
+    write_depth_exr(mav / "depth0" / "data" / f"{name}.exr", t.true_depth, "true z-depth",
+                    "left camera (OpenCV: x right, y down, z optical axis)")
+    write_depth_exr(mav / "apparent0" / "data" / f"{name}.exr", t.apparent_depth,
+                    "apparent (refracted) z-depth: what rectified stereo measures",
+                    "left camera (OpenCV: x right, y down, z optical axis)")
+    _png(mav / "objects0" / "data" / f"{name}.png", t.object_ids)
+
+
+def _versions() -> dict:
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {"python": platform.python_version()}
+    for pkg in ("simbench", "numpy", "scipy", "mujoco", "mitsuba", "drjit", "opencv-python-headless",
+                "OpenEXR"):
+        try:
+            out[pkg] = version(pkg)
+        except PackageNotFoundError:
+            out[pkg] = None
+    return out
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True) -> Path:
+    """Generate the dataset at ``out`` (see the module docstring); returns its path."""
+    from simbench.algorithms.camera import StereoRig
+    from simbench.render import FrozenSurface, render_stereo, scene_parts
+    from simbench.render.variant import active_variant
+    from simbench.scenes import InitialPose
+    from simbench.scenes.presets import get_preset
+
+    from .simulate import BASE_NS, simulate, write_euroc_imu
+
+    out = Path(out)
+    if (out / "COMPLETE").exists():
+        return out
+    if out.exists():
+        raise DatasetError(f"--out: {out} exists and is not a complete dataset; remove it")
+    partial = out.with_name(out.name + ".partial")
+    mav = partial / "mav0"
+    preset = get_preset(cfg.preset)
+    run = simulate(preset, cfg.duration_s, cfg.seed, initial=InitialPose(x_m=-preset.mount.x_m))
+    write_euroc_imu(partial, run)
+    _kalibr_copy(partial)
+    layout = _layout(cfg)
+    rig0 = StereoRig.d435i(preset.mount.height_m, preset.mount.pitch_rad, resolution=cfg.resolution)
+    stamps = [BASE_NS + int(round(t * 1e9)) for t in cfg.frame_times]
+    times = cfg.frame_times
+    bar = _progress(len(times), progress)
+    variant = {"name": "", "libllvm": ""}
+    for k, (t, ns) in enumerate(zip(times, stamps)):
+        if not _frame_done(mav, str(ns)):
+            rig = rig0.moved(*run.camera_pose(float(t)))
+            parts = scene_parts(layout, run.wave_field, float(t))
+            frame = render_stereo(parts, rig, cfg.spp, seed=cfg.seed + 2 * k,
+                                  surface=FrozenSurface(run.wave_field, float(t)))
+            _write_frame(mav, str(ns), frame)
+        bar.update(1)
+    bar.close()
+    choice = active_variant()
+    if choice is not None:
+        variant = {"name": choice.name, "libllvm": choice.libllvm}
+    _write_indexes(partial, stamps)
+    model = preset.imu_model()
+    yamls = _sensor_yamls(cfg, rig0, preset, model.axes,
+                          model.noise.sensor_yaml_fields(model.accel_hz), model.accel_hz)
+    for name, d in yamls.items():
+        atomic_write_text(mav / name / "sensor.yaml", _yaml(d))
+    atomic_write_text(mav / "body.yaml", _body_yaml(preset, rig0))
+    _manifest(partial, cfg, variant)
+    atomic_write_text(partial / "COMPLETE", "complete\n")
+    partial.rename(out)
+    return out
+
+
+def _progress(n: int, on: bool):
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover
+        on = False
+    if not on:
+        class _Null:
+            def update(self, _):
+                pass
+
+            def close(self):
+                pass
+        return _Null()
+    return tqdm(total=n, desc="frames", unit="frame")
+
+
+def _kalibr_copy(root: Path) -> None:
+    """imu0.csv at the dataset root with Kalibr's header (same rows as mav0/imu0)."""
+    lines = (root / "mav0" / "imu0" / "data.csv").read_text().splitlines()
+    atomic_write_text(root / "imu0.csv", KALIBR_IMU_HEADER + "\n" + "\n".join(lines[1:]) + "\n")
+
+
+def _write_indexes(root: Path, stamps: list[int]) -> None:
+    mav = root / "mav0"
+    for folder in FOLDERS:
+        ext = ".exr" if folder in ("depth0", "apparent0") else ".png"
+        rows = "".join(f"{ns},{ns}{ext}\n" for ns in stamps)
+        atomic_write_text(mav / folder / "data.csv", CAM_HEADER + "\n" + rows)
+    atomic_write_text(root / "times.txt", "".join(f"{ns}\n" for ns in stamps))
+
+
+def _body_yaml(preset, rig) -> str:
+    from simbench.scenes import Hull
+
+    hull = Hull()
+    return _yaml({"comment": "USV-G hull (paper Table I) and the D435i mount; body frame B: x "
+                  "forward, y left, z up, origin at the waterplane centre at rest",
+                  "hull": {"length_m": hull.length_m, "width_m": hull.width_m,
+                           "height_m": hull.height_m, "draft_m": hull.draft_m,
+                           "mass_kg": float(hull.mass)},
+                  "mount": {"x_m": preset.mount.x_m, "y_m": preset.mount.y_m,
+                            "height_m": preset.mount.height_m,
+                            "pitch_rad": preset.mount.pitch_rad, "baseline_m": rig.baseline},
+                  "preset": preset.name})
+
+
+def _manifest(root: Path, cfg: GenerateConfig, variant: dict) -> None:
+    files = sorted(p for p in root.rglob("*") if p.is_file() and p.name not in ("manifest.json", "COMPLETE"))
+    manifest = {"format": "simbench-euroc-1", "config": asdict(cfg), "seed": cfg.seed,
+                "versions": _versions(), "render_variant": variant,
+                "files": {str(p.relative_to(root)): _sha256(p) for p in files}}
+    write_json(root / "manifest.json", manifest)
+
+
+def clean_partial(out: Path | str) -> None:
+    """Remove a partial build of ``out`` (start clean instead of resuming)."""
+    shutil.rmtree(Path(out).with_name(Path(out).name + ".partial"), ignore_errors=True)

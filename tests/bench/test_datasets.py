@@ -1,0 +1,107 @@
+"""EuRoC-layout datasets: written, verified, read back by other people's readers, resumable."""
+
+import csv
+import json
+import shutil
+
+import numpy as np
+import pytest
+
+from simbench.bench import datasets
+from simbench.bench.dataset_reader import HEADERS, open_dataset, verify
+from simbench.bench.datasets import DatasetError, GenerateConfig, generate
+
+from ..render.conftest import need_mitsuba
+
+CFG = GenerateConfig(preset="harbor", duration_s=0.5, fps=4.0, resolution=(212, 120), seed=2)
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    need_mitsuba()
+    return generate(CFG, tmp_path_factory.mktemp("ds") / "harbor", progress=False)
+
+
+def test_layout_and_verify(dataset):
+    assert (dataset / "COMPLETE").is_file() and not dataset.with_name("harbor.partial").exists()
+    assert verify(dataset) == []
+    manifest = json.loads((dataset / "manifest.json").read_text())
+    assert manifest["render_variant"]["name"] in ("llvm_ad_rgb", "cuda_ad_rgb", "scalar_rgb")
+    # 2 frames x 5 files, 8 data.csv, 8 sensor.yaml, body.yaml, times.txt, imu0.csv
+    assert len(manifest["files"]) == 5 * 2 + 8 + 8 + 3
+
+
+def test_other_peoples_readers(dataset):
+    import cv2
+    import OpenEXR
+
+    mav = dataset / "mav0"
+    ns = (dataset / "times.txt").read_text().split()[0]
+    left = cv2.imread(str(mav / "cam0/data" / f"{ns}.png"), cv2.IMREAD_UNCHANGED)
+    ids = cv2.imread(str(mav / "objects0/data" / f"{ns}.png"), cv2.IMREAD_UNCHANGED)
+    assert left.dtype == np.uint8 and left.shape == (120, 212)
+    assert ids.dtype == np.uint16 and ids.max() >= 1
+    exr = OpenEXR.File(str(mav / "depth0/data" / f"{ns}.exr"))
+    z = exr.channels()["Z"].pixels
+    assert z.dtype == np.float32 and np.nanmedian(z) > 0.1
+    assert "true z-depth" in exr.header()["simbench_quantity"]
+    for rel, header in HEADERS.items():  # a strict EuRoC parser: exact header, int64 ns, floats
+        with open(dataset / rel) as f:
+            rows = list(csv.reader(f))
+        assert ",".join(rows[0]) == header
+        width = len(rows[0])
+        assert all(len(r) == width and int(r[0]) > 0 for r in rows[1:])
+
+
+def test_reader_yields_synchronised_frames(dataset):
+    ds = open_dataset(dataset)
+    frames = list(ds)
+    assert len(frames) == len(ds) == 2
+    f1 = frames[1]
+    assert f1.left.shape == f1.depth.shape == f1.objects.shape == (120, 212)
+    assert np.all((f1.imu[:, 0] > frames[0].t_ns) & (f1.imu[:, 0] <= f1.t_ns))
+    assert 55 <= len(f1.imu) <= 70  # 250 Hz x 0.25 s
+    assert np.isfinite(f1.pose).all() and abs(np.linalg.norm(f1.pose[3:7]) - 1) < 1e-6
+
+
+def test_partial_and_corrupt_datasets_are_refused(dataset, tmp_path):
+    broken = tmp_path / "copy"
+    shutil.copytree(dataset, broken)
+    png = next((broken / "mav0/cam1/data").glob("*.png"))
+    png.write_bytes(png.read_bytes()[:-10])
+    assert any("corrupt" in p and "cam1" in p for p in verify(broken))
+    (broken / "COMPLETE").unlink()
+    with pytest.raises(DatasetError, match="partial"):
+        open_dataset(broken)
+    from simbench.cli import main
+
+    assert main(["verify", str(broken)]) == 1
+
+
+def test_same_command_twice_gives_identical_hashes(dataset, tmp_path):
+    again = generate(CFG, tmp_path / "again", progress=False)
+    a = json.loads((dataset / "manifest.json").read_text())["files"]
+    b = json.loads((again / "manifest.json").read_text())["files"]
+    assert a == b
+
+
+def test_killed_run_resumes_and_never_looks_complete(dataset, tmp_path, monkeypatch):
+    real = datasets._write_frame
+    calls = []
+
+    def dying(mav, name, frame):
+        if calls:
+            raise KeyboardInterrupt("killed")
+        calls.append(name)
+        real(mav, name, frame)
+
+    out = tmp_path / "killed"
+    monkeypatch.setattr(datasets, "_write_frame", dying)
+    with pytest.raises(KeyboardInterrupt):
+        generate(CFG, out, progress=False)
+    assert not out.exists() and out.with_name("killed.partial").exists()
+    monkeypatch.setattr(datasets, "_write_frame", real)
+    generate(CFG, out, progress=False)
+    assert verify(out) == []
+    a = json.loads((dataset / "manifest.json").read_text())["files"]
+    assert json.loads((out / "manifest.json").read_text())["files"] == a
