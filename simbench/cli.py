@@ -111,7 +111,8 @@ def cmd_simulate(args) -> int:
 
 @_need("render")
 def cmd_generate(args) -> int:
-    from simbench.bench.datasets import DatasetError, GenerateConfig, clean_partial, generate
+    from simbench.bench.datasets import (DatasetError, GenerateConfig, GenerationTimes,
+                                         clean_partial, generate)
     from simbench.scenes.presets import get_preset
 
     get_preset(args.preset)
@@ -122,11 +123,16 @@ def cmd_generate(args) -> int:
     _writable_dir(str(out.parent))
     if args.restart:
         clean_partial(out)
+    times = GenerationTimes()
     try:
-        path = generate(cfg, out, progress=not args.quiet)
+        path = generate(cfg, out, progress=not args.quiet, times=times)
     except DatasetError as err:
         raise UsageError(str(err)) from None
-    print(f"Dataset: {path} ({len(cfg.frame_times)} frames)")
+    total = times.simulation_s + times.rendering_s + times.writing_s
+    rate = 60.0 * times.frames_rendered / total if total > 0 and times.frames_rendered else 0.0
+    print(f"Dataset: {path} ({len(cfg.frame_times)} frames; {times.frames_rendered} rendered now, "
+          f"{rate:.1f} frames/min; simulation {times.simulation_s:.1f} s, rendering + truth "
+          f"{times.rendering_s:.1f} s, writing {times.writing_s:.1f} s)")
     return 0
 
 

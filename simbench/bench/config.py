@@ -127,8 +127,23 @@ class Fig11Scans(RenderedScene):
     safety_coefficient: float = Field(2.0, ge=1.0, le=10.0)
 
 
-KINDS = ("paper_replication", "table2_sim", "fig11_scans")
-Experiment = Annotated[Union[PaperReplication, Table2Sim, Fig11Scans], Field(discriminator="kind")]
+class DatasetExperiment(Frozen):
+    """A EuRoC-layout dataset (``simbench generate`` as a file), written to OUT/dataset."""
+
+    kind: Literal["dataset"] = "dataset"
+    name: str = "dataset"
+    seed: int = Field(0, ge=0, le=2**32 - 1)
+    preset: Literal["pool", "harbor", "pool-v1", "harbor-v1"] = "harbor"
+    layout: Literal["harbor", "pool", "fig11"] = "harbor"
+    duration_s: float = Field(10.0, gt=0.0, le=3600.0)
+    fps: float = Field(10.0, gt=0.0, le=90.0)
+    resolution: tuple[int, int] = (848, 480)
+    spp: int = Field(4, ge=1, le=4096)
+
+
+KINDS = ("paper_replication", "table2_sim", "fig11_scans", "dataset")
+Experiment = Annotated[Union[PaperReplication, Table2Sim, Fig11Scans, DatasetExperiment],
+                       Field(discriminator="kind")]
 
 
 class _Root(Frozen):

@@ -166,8 +166,23 @@ def _sha256(path: Path) -> str:
     return h.hexdigest()
 
 
-def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True) -> Path:
-    """Generate the dataset at ``out`` (see the module docstring); returns its path."""
+@dataclass
+class GenerationTimes:
+    """Wall seconds spent simulating (hull + IMU), rendering (images + truth), writing."""
+
+    simulation_s: float = 0.0
+    rendering_s: float = 0.0
+    writing_s: float = 0.0
+    frames_rendered: int = 0
+
+
+def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
+             times: GenerationTimes | None = None) -> Path:
+    """Generate the dataset at ``out`` (see the module docstring); returns its path.
+    ``times``, if given, accumulates where the wall time went."""
+    import time
+
+    clock = times if times is not None else GenerationTimes()
     from simbench.algorithms.camera import StereoRig
     from simbench.render import FrozenSurface, render_stereo, scene_parts
     from simbench.render.variant import active_variant
@@ -184,24 +199,33 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True) -> Pat
     partial = out.with_name(out.name + ".partial")
     mav = partial / "mav0"
     preset = get_preset(cfg.preset)
+    t0 = time.perf_counter()
     run = simulate(preset, cfg.duration_s, cfg.seed, initial=InitialPose(x_m=-preset.mount.x_m))
+    t1 = time.perf_counter()
     write_euroc_imu(partial, run)
     _kalibr_copy(partial)
+    clock.simulation_s += t1 - t0
+    clock.writing_s += time.perf_counter() - t1
     layout = _layout(cfg)
     rig0 = StereoRig.d435i(preset.mount.height_m, preset.mount.pitch_rad, resolution=cfg.resolution)
     stamps = [BASE_NS + int(round(t * 1e9)) for t in cfg.frame_times]
-    times = cfg.frame_times
-    bar = _progress(len(times), progress)
+    bar = _progress(len(stamps), progress)
     variant = {"name": "", "libllvm": ""}
-    for k, (t, ns) in enumerate(zip(times, stamps)):
+    for k, (t, ns) in enumerate(zip(cfg.frame_times, stamps)):
         if not _frame_done(mav, str(ns)):
+            t0 = time.perf_counter()
             rig = rig0.moved(*run.camera_pose(float(t)))
             parts = scene_parts(layout, run.wave_field, float(t))
             frame = render_stereo(parts, rig, cfg.spp, seed=cfg.seed + 2 * k,
                                   surface=FrozenSurface(run.wave_field, float(t)))
+            t1 = time.perf_counter()
             _write_frame(mav, str(ns), frame)
+            clock.rendering_s += t1 - t0
+            clock.writing_s += time.perf_counter() - t1
+            clock.frames_rendered += 1
         bar.update(1)
     bar.close()
+    t1 = time.perf_counter()
     choice = active_variant()
     if choice is not None:
         variant = {"name": choice.name, "libllvm": choice.libllvm}
@@ -215,6 +239,7 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True) -> Pat
     _manifest(partial, cfg, variant)
     atomic_write_text(partial / "COMPLETE", "complete\n")
     partial.rename(out)
+    clock.writing_s += time.perf_counter() - t1
     return out
 
 

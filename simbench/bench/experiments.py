@@ -47,7 +47,20 @@ def _fig11(cfg: Fig11Scans, out: Path) -> dict:
     return run_fig11(cfg, out)
 
 
-RUNNERS = {"paper_replication": _replication, "table2_sim": _table2, "fig11_scans": _fig11}
+def _dataset(cfg, out: Path) -> dict:
+    from dataclasses import asdict
+
+    from .datasets import GenerateConfig, GenerationTimes, generate
+
+    gen = GenerateConfig(preset=cfg.preset, duration_s=cfg.duration_s, fps=cfg.fps, seed=cfg.seed,
+                         layout=cfg.layout, resolution=tuple(cfg.resolution), spp=cfg.spp)
+    times = GenerationTimes()
+    path = generate(gen, out / "dataset", times=times)
+    return {"dataset": str(path.relative_to(out)), "frames": len(gen.frame_times), **asdict(times)}
+
+
+RUNNERS = {"paper_replication": _replication, "table2_sim": _table2, "fig11_scans": _fig11,
+           "dataset": _dataset}
 
 
 def run_experiment(path_or_config, out_dir: Path | str) -> dict:
