@@ -82,7 +82,7 @@ def _path_gradient(qxy, c, s, n, surface):
     return np.stack([w[..., 0] + w[..., 2] * sx, w[..., 1] + w[..., 2] * sy], -1), q
 
 
-def _height_field_crossing(c, s, n, surface, tol=1e-12, step=1e-7):
+def _height_field_crossing(c, s, n, surface, tol=1e-10, step=1e-7):
     """2-D Newton on the path-length gradient from the flat-water crossing, iterating only on
     the points not yet converged (finite-difference Jacobian of the analytic gradient)."""
     q = _flat_crossing(c, s, n, 0.0)[..., :2].reshape(-1, 2)

@@ -74,3 +74,44 @@ def intersect_ray(origin: np.ndarray, direction: np.ndarray, surface: WaterSurfa
             if np.all(~(np.abs(step) > tol)):
                 return s
     return np.where(np.abs(step) <= 1e3 * tol, s, np.nan)
+
+
+class GridSurface:
+    """A height field sampled on a regular grid (W, m): elevation and slope by bilinear
+    interpolation of samples taken from an analytic field (slopes are the analytic ones at
+    the nodes, not differences of the elevations). With node spacing <= wavelength / 15
+    the elevation error is ~2 % of the wave amplitude; outside the grid the edge values hold.
+
+    x0, y0: first node (m); dx, dy: spacing (m); z, sx, sy: (n_y, n_x) elevation and slopes.
+    """
+
+    def __init__(self, x0: float, y0: float, dx: float, dy: float, z, sx, sy):
+        self.x0, self.y0, self.dx, self.dy = float(x0), float(y0), float(dx), float(dy)
+        self.z, self.sx, self.sy = (np.asarray(a, float) for a in (z, sx, sy))
+
+    @classmethod
+    def from_wave_grid(cls, grid) -> "GridSurface":
+        """From a ``WaveGrid`` (x, y, z, unit normals on a meshgrid)."""
+        n = grid.normals
+        return cls(grid.x[0, 0], grid.y[0, 0], grid.x[0, 1] - grid.x[0, 0],
+                   grid.y[1, 0] - grid.y[0, 0], grid.z, -n[..., 0] / n[..., 2], -n[..., 1] / n[..., 2])
+
+    def _cells(self, x, y):
+        ny, nx = self.z.shape
+        fx = np.clip((np.asarray(x, float) - self.x0) / self.dx, 0.0, nx - 1.000001)
+        fy = np.clip((np.asarray(y, float) - self.y0) / self.dy, 0.0, ny - 1.000001)
+        fx, fy = np.nan_to_num(fx), np.nan_to_num(fy)
+        i, j = fy.astype(np.intp), fx.astype(np.intp)
+        return i, j, fy - i, fx - j
+
+    def _lerp(self, a, i, j, u, v):
+        return ((1 - u) * ((1 - v) * a[i, j] + v * a[i, j + 1])
+                + u * ((1 - v) * a[i + 1, j] + v * a[i + 1, j + 1]))
+
+    def elevation(self, x, y):
+        bad = ~(np.isfinite(x) & np.isfinite(y))
+        return np.where(bad, np.nan, self._lerp(self.z, *self._cells(x, y)))
+
+    def slope(self, x, y):
+        cells = self._cells(x, y)
+        return self._lerp(self.sx, *cells), self._lerp(self.sy, *cells)

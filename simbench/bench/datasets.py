@@ -184,7 +184,8 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
 
     clock = times if times is not None else GenerationTimes()
     from simbench.algorithms.camera import StereoRig
-    from simbench.render import FrozenSurface, render_stereo, scene_parts
+    from simbench.render import render_stereo, scene_parts
+    from simbench.render.parts import TRUTH_GRID_M, truth_surface
     from simbench.render.variant import active_variant
     from simbench.scenes import InitialPose
     from simbench.scenes.presets import get_preset
@@ -217,7 +218,8 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
             rig = rig0.moved(*run.camera_pose(float(t)))
             parts = scene_parts(layout, run.wave_field, float(t))
             frame = render_stereo(parts, rig, cfg.spp, seed=cfg.seed + 2 * k,
-                                  surface=FrozenSurface(run.wave_field, float(t)))
+                                  surface=truth_surface(run.wave_field, float(t), layout.extent,
+                                                        TRUTH_GRID_M))
             t1 = time.perf_counter()
             _write_frame(mav, str(ns), frame)
             clock.rendering_s += t1 - t0

@@ -8,7 +8,8 @@ import numpy as np
 
 from simbench.algorithms.camera import StereoRig
 from simbench.algorithms.detection import ScanParams
-from simbench.render import FrozenSurface, render_stereo, scene_parts
+from simbench.render import render_stereo, scene_parts
+from simbench.render.parts import TRUTH_GRID_M, truth_surface
 from simbench.scenes.layout import fig11_layout
 from simbench.wave import Spectrum, WaveField
 
@@ -33,7 +34,8 @@ def run_fig11(cfg, out: Path) -> dict:
         if cfg.hs_m > 0 else None
     if cfg.pose == "hull":
         rig, wave = _riding(cfg, rig)
-    surface = FrozenSurface(wave, cfg.time_s) if wave is not None else None
+    surface = (truth_surface(wave, cfg.time_s, layout.extent, TRUTH_GRID_M)
+               if wave is not None else None)
     frame = render_stereo(scene_parts(layout, wave, cfg.time_s), rig, cfg.spp, seed=cfg.seed,
                           surface=surface)
     c = process(frame.left, frame.right, rig, 1.333, matcher=cfg.matcher)

@@ -204,7 +204,8 @@ class _InProcess(Executor):
 class _Pool(Executor):
     """A spawn-started process pool that replaces itself when a worker process dies.
 
-    A dead worker (segfault, OOM kill) fails the cases that were in flight; the rest go on.
+    A dead worker (segfault, OOM kill) breaks the futures in flight with BrokenProcessPool;
+    the next submit gets a fresh pool (``_Sweep.execute`` reruns the lost cases alone).
     """
 
     def __init__(self, workers: int):
@@ -296,7 +297,8 @@ class _EventLog:
     path: Path
 
     def write(self, event: str, case: Case | None = None, **fields) -> None:
-        """event: 'sweep', 'started', 'finished', 'failed' or 'reused'; case: whose it is."""
+        """event: 'sweep', 'started', 'finished', 'failed', 'reused' or 'retry' (its worker
+        process died; it runs again alone); case: whose it is; fields: more to record."""
         record = {"event": event, "time_unix_s": round(time.time(), 6)}
         if case is not None:
             record |= {"hash": case.hash, "label": case.label}
@@ -370,24 +372,40 @@ class _Sweep:
         self.bar.set_postfix_str(_postfix(self.results, running), refresh=False)
         self.bar.update(1)
 
-    def start(self, case: Case, runner: _Runner, flights: dict) -> None:
-        """Log the case as started and hand it to the executor."""
+    def start(self, case: Case, executor: Executor, flights: dict) -> None:
+        """Log the case as started and hand it to ``executor``."""
         self.log.write("started", case)
         self.bar.set_postfix_str(_postfix(self.results, len(flights) + 1))
-        future = runner.executor.submit(run_case, self.task, case.config, self.case_dir(case))
+        future = executor.submit(run_case, self.task, case.config, self.case_dir(case))
         flights[future] = (case, time.perf_counter())
 
     def execute(self, todo: Sequence[Case], runner: _Runner) -> None:
-        """Run ``todo`` keeping ``runner.slots()`` cases in flight; record each as it ends."""
-        queue, flights = deque(todo), {}
+        """Run ``todo`` keeping ``runner.slots()`` cases in flight; record each as it ends.
+
+        The cases in flight when a pool worker process died are run again one at a time, so
+        the death is pinned on the case that causes it and the others still finish.
+        """
+        lost = self._run(todo, runner.executor, runner.slots, retry=True)
+        self._run(lost, runner.executor, lambda: 1, retry=False)
+
+    def _run(self, todo: Sequence[Case], executor: Executor, slots: Callable[[], int],
+             retry: bool) -> list[Case]:
+        """Run ``todo`` with ``slots()`` in flight; the cases lost to a dead worker if ``retry``."""
+        queue, flights, lost = deque(todo), {}, []
         while queue or flights:
-            for _ in range(max(0, runner.slots() - len(flights))):
+            for _ in range(max(0, slots() - len(flights))):
                 if queue:
-                    self.start(queue.popleft(), runner, flights)
+                    self.start(queue.popleft(), executor, flights)
             finished, _ = wait(flights, return_when=FIRST_COMPLETED)
             for future in finished:
                 case, started = flights.pop(future)
-                self.record(case, _result(case, future, started), len(flights))
+                result = _result(case, future, started)
+                if retry and isinstance(future.exception(), BrokenProcessPool):
+                    self.log.write("retry", case, error=result.error)
+                    lost.append(case)
+                else:
+                    self.record(case, result, len(flights))
+        return lost
 
 
 def run_cases(cases: Sequence[Case], task: str, out_dir: Path | str, workers: int | None = None,
@@ -401,7 +419,8 @@ def run_cases(cases: Sequence[Case], task: str, out_dir: Path | str, workers: in
         with a scheduler, the most cases in flight (default: the cluster's thread count);
     scheduler: ``"tcp://HOST:PORT"`` of a running Dask distributed scheduler whose workers
         share ``out_dir``'s file system; progress: show a tqdm bar on stderr (if a TTY).
-    A failing case is reported on stderr and returned as 'failed'; the others go on.
+    A failing case is reported on stderr and returned as 'failed'; the others go on. Events
+    (sweep, started, finished, failed, reused, retry) are appended to ``out_dir/events.jsonl``.
     """
     cases = list(cases)
     _check_unique(cases)

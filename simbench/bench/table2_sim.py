@@ -14,7 +14,8 @@ import numpy as np
 from scipy import ndimage
 
 from simbench.algorithms.camera import StereoRig
-from simbench.render import FrozenSurface, render_stereo, scene_parts
+from simbench.render import render_stereo, scene_parts
+from simbench.render.parts import TRUTH_GRID_M, truth_surface
 from simbench.scenes.layout import benchmark_layout
 from simbench.wave import Spectrum, WaveField
 
@@ -84,7 +85,7 @@ def measure(s: Table2Setup = Table2Setup()) -> Table2Samples:
     raw, eq5, exact, pixels = (np.full(shape, np.nan) for _ in range(4))
     variant = ""
     for j, t in enumerate(s.times):
-        surface = None if wave is None else FrozenSurface(wave, t)
+        surface = None if wave is None else truth_surface(wave, t, layout.extent, TRUTH_GRID_M)
         frame = render_stereo(scene_parts(layout, wave, t), rig, s.spp, seed=s.seed + 2 * j,
                               surface=surface)
         variant = frame.variant

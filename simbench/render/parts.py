@@ -14,6 +14,8 @@ from .sky import Sky
 from .textures import albedo_texture
 
 FLAT_WATER_SPACING_M = 0.25
+TRUTH_GRID_M = 0.01
+"""Node spacing (m) of the height field the truth's Fermat paths use."""
 
 
 @lru_cache(maxsize=64)
@@ -38,6 +40,16 @@ def scene_parts(layout: Layout, wave=None, t: float = 0.0, sky: Sky = Sky(),
         spacing = water_spacing(wave, layout.extent, max_vertices=max_water_vertices).spacing
     water = water_mesh(wave, t, layout.extent, spacing, texture_px=texture_px)
     return SceneParts(obstacles, seabed, water, sky, optics)
+
+
+def truth_surface(wave, t: float, extent, spacing: float):
+    """The water at time t as a GridSurface over ``extent`` (x_min, x_max, y_min, y_max) at
+    ``spacing`` (m): what the truth's Fermat paths use (fast: no per-point wave sums)."""
+    from simbench.algorithms.surface import GridSurface
+
+    xs = np.arange(extent[0], extent[1] + 0.5 * spacing, spacing)
+    ys = np.arange(extent[2], extent[3] + 0.5 * spacing, spacing)
+    return GridSurface.from_wave_grid(wave.grid(xs, ys, t))
 
 
 class FrozenSurface:

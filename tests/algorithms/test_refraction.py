@@ -246,3 +246,23 @@ def test_height_field_round_trip():
     assert ok.mean() > 0.8
     back = rectify_exact(a[ok], rig, surface=surf)
     np.testing.assert_allclose(back, s[ok], atol=1e-8)
+
+
+def test_grid_surface_matches_the_field_it_samples():
+    from simbench.algorithms.surface import GridSurface
+
+    rip = Ripple()
+    xs, ys = np.arange(-1, 3, 0.01), np.arange(-2, 2, 0.01)
+    X, Y = np.meshgrid(xs, ys)
+    sx, sy = rip.slope(X, Y)
+    grid = GridSurface(xs[0], ys[0], 0.01, 0.01, rip.elevation(X, Y), sx, sy)
+    rng = np.random.default_rng(1)
+    x, y = rng.uniform(-0.9, 2.9, 500), rng.uniform(-1.9, 1.9, 500)
+    # bilinear: error <= h^2/8 |eta''| = 1e-4 / 8 * a (k^2 + c^2)
+    assert np.abs(grid.elevation(x, y) - rip.elevation(x, y)).max() < 1e-4 / 8 * rip.a * (12**2 + 5**2) * 1.01
+    rig = StereoRig.d435i(0.085, np.radians(30))
+    s = points_through_pixels(rig, *np.meshgrid(np.linspace(100, 700, 5), np.linspace(300, 470, 4)), 0.2)
+    q_true = surface_crossing(rig.left.center, s.reshape(-1, 3), N_WATER, rip)
+    q_grid = surface_crossing(rig.left.center, s.reshape(-1, 3), N_WATER, grid)
+    assert np.nanmax(np.linalg.norm(q_true - q_grid, axis=-1)) < 2e-4
+    assert np.isnan(grid.elevation(np.nan, 0.0))

@@ -118,7 +118,9 @@ def test_a_dead_worker_process_fails_its_case_not_the_sweep(tmp_path):
     cases = sweep(range(5))
     results = run_cases(cases, "tests.bench.sweep_tasks:crash", tmp_path, workers=2, progress=False)
     assert results[0].status == "failed" and "BrokenProcessPool" in results[0].error
-    assert [r.status for r in results[2:]] == ["done", "done", "done"]
+    assert [r.status for r in results[1:]] == ["done"] * 4
+    assert [e["event"] for e in events(tmp_path) if e.get("hash") == cases[0].hash][-2:] == ["started",
+                                                                                             "failed"]
 
 
 def test_events_have_one_start_and_one_end_per_case(tmp_path):
