@@ -72,7 +72,7 @@ def cmd_run(args) -> int:
 
     cfg = load_experiment(args.experiment)
     out = _writable_dir(args.out)
-    metrics = run_experiment(cfg, out)
+    metrics = run_experiment(cfg, out, workers=args.workers, scheduler=args.scheduler)
     if cfg.kind == "paper_replication":
         _print_replication(metrics, out)
     else:
@@ -136,6 +136,34 @@ def cmd_generate(args) -> int:
     return 0
 
 
+@_need("bench")
+def cmd_regress(args) -> int:
+    import tempfile
+
+    from simbench.bench import regress
+    from simbench.bench.config import load_experiment
+    from simbench.bench.experiments import run_experiment
+    from simbench.bench.io import write_json
+
+    cfg = load_experiment(args.experiment)
+    baseline = Path(args.baseline)
+    if not args.update and not baseline.is_file():
+        raise UsageError(f"--baseline: {baseline} not found (create it with --update)")
+    with tempfile.TemporaryDirectory(prefix="simbench-regress-") as tmp:
+        out = _writable_dir(args.out) if args.out else Path(tmp)
+        now = regress.flatten(run_experiment(cfg, out, workers=args.workers))
+    if args.update:
+        write_json(baseline, regress.baseline_document(now, cfg.name))
+        print(f"baseline written: {baseline} ({len(now)} metrics)")
+        return 0
+    verdicts = regress.compare(regress.load_baseline(baseline), now)
+    print(regress.table(verdicts, only_changes=not args.all))
+    bad = [v for v in verdicts if v.verdict in ("REGRESSION", "missing")]
+    print(f"{len(verdicts)} metrics: {len(bad)} regressed or missing, "
+          f"{sum(v.verdict == 'better' for v in verdicts)} better")
+    return 1 if bad else 0
+
+
 def cmd_verify(args) -> int:
     from simbench.bench.dataset_reader import verify
 
@@ -155,6 +183,8 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run an experiment file (experiments/*.toml)")
     run.add_argument("experiment")
     run.add_argument("--out", required=True)
+    run.add_argument("--workers", type=int, default=None, help="local processes for sweeps")
+    run.add_argument("--scheduler", default=None, help="tcp://HOST:PORT of a Dask cluster")
     run.set_defaults(func=cmd_run)
     sim = sub.add_parser("simulate", help="hull + IMU run of a preset, in the EuRoC layout")
     sim.add_argument("--preset", required=True, help="pool, harbor (or pool-v1, harbor-v1)")
@@ -175,6 +205,14 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--quiet", action="store_true", help="no progress bar")
     gen.add_argument("--out", required=True)
     gen.set_defaults(func=cmd_generate)
+    reg = sub.add_parser("regress", help="rerun the regression suite, compare with the baseline")
+    reg.add_argument("--baseline", default="experiments/baseline.json")
+    reg.add_argument("--experiment", default="experiments/regression.toml")
+    reg.add_argument("--update", action="store_true", help="rewrite the baseline from this run")
+    reg.add_argument("--all", action="store_true", help="print unchanged metrics too")
+    reg.add_argument("--workers", type=int, default=None)
+    reg.add_argument("--out", default=None, help="keep the run here (default: a temp folder)")
+    reg.set_defaults(func=cmd_regress)
     ver = sub.add_parser("verify", help="check a dataset's files, hashes, headers and timestamps")
     ver.add_argument("dataset")
     ver.set_defaults(func=cmd_verify)

@@ -141,9 +141,52 @@ class DatasetExperiment(Frozen):
     spp: int = Field(4, ge=1, le=4096)
 
 
-KINDS = ("paper_replication", "table2_sim", "fig11_scans", "dataset")
-Experiment = Annotated[Union[PaperReplication, Table2Sim, Fig11Scans, DatasetExperiment],
-                       Field(discriminator="kind")]
+class Sea(Frozen):
+    """A sea state: JONSWAP Hs (m; 0 = calm) and Tp (s)."""
+
+    name: str
+    hs_m: float = Field(0.0, ge=0.0, le=0.5)
+    tp_s: float = Field(1.5, gt=0.2, le=20.0)
+
+
+class SweepHeightPitch(Frozen):
+    """Camera height x pitch x sea state over the paper's benchmark tops (Table II depths)."""
+
+    kind: Literal["sweep_height_pitch", "regression"] = "sweep_height_pitch"
+    name: str = "sweep_height_pitch"
+    seed: int = Field(0, ge=0, le=2**32 - 1)
+    heights_m: tuple[float, ...] = Field((0.04, 0.085, 0.15, 0.30), min_length=1)
+    pitches_deg: tuple[float, ...] = Field((0.0, 15.0, 30.0, 45.0), min_length=1)
+    seas: tuple[Sea, ...] = Field((Sea(name="calm"), Sea(name="ripple", hs_m=0.01, tp_s=1.5)),
+                                  min_length=1)
+    time_s: float = Field(0.5, ge=0.0, le=600.0)
+    resolution: tuple[int, int] = (848, 480)
+    spp: int = Field(4, ge=1, le=4096)
+    matcher: Literal["multirow", "sgbm"] = "multirow"
+    depths_cm: tuple[float, ...] = (11.0, 14.0, 17.0, 20.0, 21.0, 29.0, 38.0)
+    ranges_cm: tuple[float, ...] = (67.7, 55.6, 50.2, 70.9, 71.1, 56.8, 74.9)
+    bearings_deg: tuple[float, ...] = (-27.0, -18.0, -9.0, 0.0, 9.0, 18.0, 27.0)
+    top_size_m: float = Field(0.1, gt=0.01, le=0.5)
+    seabed_depth_m: float = Field(0.45, gt=0.05, le=5.0)
+
+    @model_validator(mode="after")
+    def _check(self):
+        if any(not 0.01 <= h <= 2.0 for h in self.heights_m):
+            raise ValueError(f"heights_m must lie in [0.01, 2] m, got {self.heights_m}")
+        if any(not -10.0 <= p <= 80.0 for p in self.pitches_deg):
+            raise ValueError(f"pitches_deg must lie in [-10, 80] deg, got {self.pitches_deg}")
+        if not len(self.depths_cm) == len(self.ranges_cm) == len(self.bearings_deg):
+            raise ValueError("depths_cm, ranges_cm and bearings_deg must have the same length")
+        w, h = self.resolution
+        if not (32 <= w <= 4096 and 32 <= h <= 4096):
+            raise ValueError(f"resolution must be within [32, 4096] px, got {self.resolution}")
+        return self
+
+
+KINDS = ("paper_replication", "table2_sim", "fig11_scans", "dataset", "sweep_height_pitch",
+         "regression")
+Experiment = Annotated[Union[PaperReplication, Table2Sim, Fig11Scans, DatasetExperiment,
+                             SweepHeightPitch], Field(discriminator="kind")]
 
 
 class _Root(Frozen):

@@ -59,16 +59,26 @@ def _dataset(cfg, out: Path) -> dict:
     return {"dataset": str(path.relative_to(out)), "frames": len(gen.frame_times), **asdict(times)}
 
 
+def _sweep(cfg, out: Path, workers=None, scheduler=None) -> dict:
+    from .height_pitch_report import run_sweep
+
+    return run_sweep(cfg, out, workers, scheduler)
+
+
 RUNNERS = {"paper_replication": _replication, "table2_sim": _table2, "fig11_scans": _fig11,
-           "dataset": _dataset}
+           "dataset": _dataset, "sweep_height_pitch": _sweep, "regression": _sweep}
+PARALLEL = {"sweep_height_pitch", "regression"}
 
 
-def run_experiment(path_or_config, out_dir: Path | str) -> dict:
-    """Run one experiment (a TOML path or a parsed config) into ``out_dir``; its metrics."""
+def run_experiment(path_or_config, out_dir: Path | str, workers: int | None = None,
+                   scheduler: str | None = None) -> dict:
+    """Run one experiment (a TOML path or a parsed config) into ``out_dir``; its metrics.
+    Sweeps run their cases on ``workers`` local processes or the Dask ``scheduler``."""
     cfg = load_experiment(path_or_config) if isinstance(path_or_config, (str, Path)) else path_or_config
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    metrics = RUNNERS[cfg.kind](cfg, out)
+    runner = RUNNERS[cfg.kind]
+    metrics = runner(cfg, out, workers, scheduler) if cfg.kind in PARALLEL else runner(cfg, out)
     if cfg.kind != "paper_replication":
         _report(out, cfg)
     write_json(out / "metrics.json", {"experiment": cfg.name, "kind": cfg.kind, "seed": cfg.seed,

@@ -1,0 +1,101 @@
+"""Running the height x pitch x sea sweep and writing its table and heatmaps."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .height_pitch import METHODS, TASK
+from .io import save_figure, write_table
+from .sweep import Case, run_cases
+
+
+def cases(cfg) -> list[Case]:
+    """One resolved case per (sea, height, pitch), in that order."""
+    bench = {"depths_m": [d / 100 for d in cfg.depths_cm], "ranges_m": [r / 100 for r in cfg.ranges_cm],
+             "bearings_deg": list(cfg.bearings_deg), "top_size_m": cfg.top_size_m,
+             "seabed_depth_m": cfg.seabed_depth_m}
+    out = []
+    for sea in cfg.seas:
+        for h in cfg.heights_m:
+            for p in cfg.pitches_deg:
+                conf = {"height_m": h, "pitch_deg": p, "sea": sea.model_dump(), "seed": cfg.seed,
+                        "time_s": cfg.time_s, "resolution": list(cfg.resolution), "spp": cfg.spp,
+                        "matcher": cfg.matcher, "benchmarks": bench}
+                out.append(Case(conf, f"{sea.name} h={h * 100:g}cm pitch={p:g}deg"))
+    return out
+
+
+def _get(m: dict | None, *keys):
+    for k in keys:
+        if m is None:
+            return None
+        m = m.get(k)
+    return m
+
+
+def _pct(v) -> float | str:
+    return "" if v is None else round(100 * v, 2)
+
+
+def run_sweep(cfg, out: Path, workers: int | None = None, scheduler: str | None = None) -> dict:
+    """Run every case (reusing finished ones), write tables/figures; the experiment metrics."""
+    cs = cases(cfg)
+    results = run_cases(cs, TASK, out, workers=workers, scheduler=scheduler)
+    rows, per_case = [], {}
+    for case, r in zip(cs, results):
+        c, m = case.config, r.metrics
+        per_case[case.hash] = {"label": case.label, "status": r.status, "metrics": m}
+        row = [c["sea"]["name"], round(c["height_m"] * 100, 2), c["pitch_deg"], r.status,
+               _get(m, "benchmarks_visible") if m else "", _pct(_get(m, "valid_fraction"))]
+        row += [_pct(_get(m, meth, "error_ratio")) for meth in METHODS]
+        row += [_pct(_get(m, meth, "risk", "false_safe_rate")) for meth in METHODS]
+        row += [_pct(_get(m, "scans", meth, "underwater_rectified", "recall")) for meth in ("eq5", "exact")]
+        rows.append(row)
+    header = ["Sea", "Height (cm)", "Pitch (deg)", "Status", "Benchmarks in view", "Valid %"]
+    header += [f"{m} error ratio %" for m in METHODS] + [f"{m} false-safe %" for m in METHODS]
+    header += ["rectified-scan recall % (eq5)", "(exact)"]
+    write_table(out, "sweep_height_pitch", header, rows,
+                "**Camera height x pitch x sea state** over the Table II benchmark tops. Error "
+                "ratio: |median depth over a top - truth| / truth, averaged over the tops in view; "
+                "false-safe: share of truly DEADZONE underwater pixels graded SEMISAFE or SAFE.")
+    _heatmaps(out, cfg, cs, results)
+    failed = [r for r in results if r.status == "failed"]
+    return {"cases": per_case, "failed": [f"{r.hash}: {r.error}" for r in failed],
+            "n_cases": len(cs)}
+
+
+def _grid(cfg, cs, results, sea: str, *keys) -> np.ndarray:
+    g = np.full((len(cfg.heights_m), len(cfg.pitches_deg)), np.nan)
+    for case, r in zip(cs, results):
+        c = case.config
+        if c["sea"]["name"] != sea:
+            continue
+        v = _get(r.metrics, *keys)
+        if v is not None:
+            g[cfg.heights_m.index(c["height_m"]), cfg.pitches_deg.index(c["pitch_deg"])] = 100 * v
+    return g
+
+
+def _heatmaps(out: Path, cfg, cs, results) -> None:
+    import matplotlib.pyplot as plt
+
+    for name, keys, vmax, label in (("error_ratio", ("error_ratio",), 30.0, "depth error ratio (%)"),
+                                    ("false_safe", ("risk", "false_safe_rate"), 100.0,
+                                     "false-safe rate (%)")):
+        fig, axes = plt.subplots(len(cfg.seas), len(METHODS), squeeze=False, layout="constrained",
+                                 figsize=(3.6 * len(METHODS), 3.0 * len(cfg.seas)))
+        for i, sea in enumerate(cfg.seas):
+            for j, meth in enumerate(METHODS):
+                g = _grid(cfg, cs, results, sea.name, meth, *keys)
+                ax = axes[i, j]
+                im = ax.imshow(g, origin="lower", cmap="magma_r", vmin=0, vmax=vmax, aspect="auto")
+                for (a, b), v in np.ndenumerate(g):
+                    ax.text(b, a, "" if np.isnan(v) else f"{v:.0f}", ha="center", va="center",
+                            fontsize=7, color="c")
+                ax.set_xticks(range(len(cfg.pitches_deg)), [f"{p:g}" for p in cfg.pitches_deg])
+                ax.set_yticks(range(len(cfg.heights_m)), [f"{h * 100:g}" for h in cfg.heights_m])
+                ax.set(title=f"{meth}, {sea.name}", xlabel="pitch (deg)", ylabel="height (cm)")
+        fig.colorbar(im, ax=axes, label=label)
+        save_figure(fig, out / "figures" / f"sweep_{name}.png")

@@ -1,0 +1,111 @@
+"""``simbench regress``: rerun the regression experiment and compare every metric with the
+committed baseline under per-metric tolerances.
+
+Metrics are flattened to ``<case label>/<method>/<metric>`` paths. Each metric family has a
+direction (is higher worse?) and an absolute tolerance; a change beyond the tolerance in the
+bad direction is a REGRESSION, in the good direction "better" (rewrite the baseline with
+``--update`` to keep it). The run goes to a fresh folder: sweep caches are keyed by config,
+not by code, so reusing them would hide the very change being tested.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+# (suffix, higher_is_worse, absolute tolerance)
+TOLERANCES = (
+    ("error_ratio", True, 0.005),
+    ("median_abs", True, 0.0005),
+    ("p95_abs", True, 0.002),
+    ("false_safe_rate", True, 0.02),
+    ("valid_fraction", False, 0.02),
+    ("recall", False, 0.01),
+    ("precision", False, 0.01),
+    ("benchmarks_visible", False, 0.0),
+)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """One metric's comparison: baseline and current values (None = missing) and verdict
+    'ok', 'better', 'REGRESSION', 'new' or 'missing'."""
+
+    metric: str
+    baseline: float | None
+    now: float | None
+    verdict: str
+
+    @property
+    def delta(self) -> float | None:
+        if self.baseline is None or self.now is None:
+            return None
+        return self.now - self.baseline
+
+
+def flatten(metrics: dict) -> dict[str, float]:
+    """``{label/method/metric: value}`` of a sweep's metrics, for the metric families in
+    TOLERANCES (None values are kept out)."""
+    out = {}
+    for case in metrics["cases"].values():
+        _walk(case["label"], case["metrics"] or {}, out)
+    return dict(sorted(out.items()))
+
+
+def _walk(prefix: str, d: dict, out: dict) -> None:
+    for k, v in d.items():
+        path = f"{prefix}/{k}"
+        if isinstance(v, dict):
+            _walk(path, v, out)
+        elif isinstance(v, (int, float)) and not isinstance(v, bool) and _rule(path):
+            out[path] = float(v)
+
+
+def _rule(path: str):
+    for suffix, worse_up, tol in TOLERANCES:
+        if path.endswith("/" + suffix):
+            return worse_up, tol
+    return None
+
+
+def compare(baseline: dict[str, float], now: dict[str, float]) -> list[Verdict]:
+    """A verdict per metric in either set."""
+    out = []
+    for key in sorted(set(baseline) | set(now)):
+        b, n = baseline.get(key), now.get(key)
+        if b is None:
+            out.append(Verdict(key, None, n, "new"))
+        elif n is None:
+            out.append(Verdict(key, b, None, "missing"))
+        else:
+            worse_up, tol = _rule(key)
+            change = (n - b) if worse_up else (b - n)
+            verdict = "REGRESSION" if change > tol + 1e-12 else ("better" if change < -tol else "ok")
+            out.append(Verdict(key, b, n, verdict))
+    return out
+
+
+def failed(verdicts: list[Verdict]) -> bool:
+    """True if any metric regressed or went missing."""
+    return any(v.verdict in ("REGRESSION", "missing") for v in verdicts)
+
+
+def table(verdicts: list[Verdict], only_changes: bool = False) -> str:
+    """The plain-text table: metric, baseline, now, delta, verdict."""
+    fmt = lambda x: "-" if x is None else f"{x:.6g}"  # noqa: E731
+    rows = [v for v in verdicts if not only_changes or v.verdict != "ok"]
+    width = max([len(v.metric) for v in rows] + [6])
+    lines = [f"{'metric':<{width}}  {'baseline':>11}  {'now':>11}  {'delta':>11}  verdict"]
+    lines += [f"{v.metric:<{width}}  {fmt(v.baseline):>11}  {fmt(v.now):>11}  {fmt(v.delta):>11}  "
+              f"{v.verdict}" for v in rows]
+    return "\n".join(lines)
+
+
+def load_baseline(path: Path) -> dict[str, float]:
+    return json.loads(Path(path).read_text())["metrics"]
+
+
+def baseline_document(metrics: dict[str, float], experiment: str) -> dict:
+    return {"experiment": experiment, "metrics": metrics,
+            "tolerances": {s: {"higher_is_worse": w, "abs": t} for s, w, t in TOLERANCES}}

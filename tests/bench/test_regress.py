@@ -1,0 +1,51 @@
+"""`simbench regress` passes on an unchanged algorithm and fails on a deliberately broken one."""
+
+import numpy as np
+import pytest
+
+from simbench.bench import regress
+from simbench.bench.config import parse_experiment
+from simbench.bench.experiments import run_experiment
+
+from ..render.conftest import need_mitsuba
+
+TINY = {"kind": "regression", "heights_m": [0.085], "pitches_deg": [30.0],
+        "seas": [{"name": "calm"}], "resolution": [212, 120]}
+
+
+def _metrics(tmp_path, name):
+    return regress.flatten(run_experiment(parse_experiment(TINY), tmp_path / name, workers=1))
+
+
+def test_compare_rules():
+    base = {"a/eq5/error_ratio": 0.02, "a/valid_fraction": 0.8, "a/eq5/risk/false_safe_rate": 0.1}
+    same = regress.compare(base, dict(base))
+    assert not regress.failed(same) and {v.verdict for v in same} == {"ok"}
+    worse = regress.compare(base, {**base, "a/eq5/error_ratio": 0.04, "a/valid_fraction": 0.9})
+    verdicts = {v.metric: v.verdict for v in worse}
+    assert verdicts == {"a/eq5/error_ratio": "REGRESSION", "a/valid_fraction": "better",
+                        "a/eq5/risk/false_safe_rate": "ok"}
+    assert regress.failed(regress.compare(base, {"a/valid_fraction": 0.8,
+                                                 "a/eq5/risk/false_safe_rate": 0.1}))  # missing
+    assert "REGRESSION" in regress.table(worse)
+
+
+def test_regress_catches_a_dropped_refraction_correction(tmp_path, monkeypatch):
+    need_mitsuba()
+    baseline = _metrics(tmp_path, "base")
+    again = _metrics(tmp_path, "again")
+    assert not regress.failed(regress.compare(baseline, again))  # deterministic: no change
+    from simbench.bench import pipeline
+
+    monkeypatch.setattr(pipeline, "rectify_depth", lambda x, y, z, h, beta=0.0, n_water=1.33: np.asarray(z))
+    broken = _metrics(tmp_path, "broken")
+    verdicts = regress.compare(baseline, broken)
+    assert regress.failed(verdicts)
+    bad = {v.metric for v in verdicts if v.verdict == "REGRESSION"}
+    assert any(m.endswith("eq5/error_ratio") for m in bad)
+
+
+def test_regress_cli_without_baseline_is_usage_error(tmp_path):
+    from simbench.cli import main
+
+    assert main(["regress", "--baseline", str(tmp_path / "none.json")]) == 2
