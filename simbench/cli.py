@@ -164,6 +164,23 @@ def cmd_regress(args) -> int:
     return 1 if bad else 0
 
 
+@_need("render")
+def cmd_demo(args) -> int:
+    import time
+
+    from simbench.bench.demo import run_demo
+
+    out = _writable_dir(args.out)
+    start = time.perf_counter()
+    metrics = run_demo(out, args.seed)
+    for f in metrics["frames"]:
+        print(f"t = {f['t_s']:g} s: R_h {100 * f['heave_range_est']:.2f} cm (true "
+              f"{100 * f['heave_range_true']:.2f}), D_change {100 * f['draft_change_est']:.2f} cm "
+              f"(true {100 * f['draft_change_true']:.2f})")
+    print(f"Report: {out / 'report.md'} ({time.perf_counter() - start:.0f} s)")
+    return 0
+
+
 def cmd_verify(args) -> int:
     from simbench.bench.dataset_reader import verify
 
@@ -205,6 +222,10 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--quiet", action="store_true", help="no progress bar")
     gen.add_argument("--out", required=True)
     gen.set_defaults(func=cmd_generate)
+    demo = sub.add_parser("demo", help="the harbor preset end to end, with a report")
+    demo.add_argument("--out", default="out/demo")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.set_defaults(func=cmd_demo)
     reg = sub.add_parser("regress", help="rerun the regression suite, compare with the baseline")
     reg.add_argument("--baseline", default="experiments/baseline.json")
     reg.add_argument("--experiment", default="experiments/regression.toml")

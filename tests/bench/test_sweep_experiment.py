@@ -1,0 +1,40 @@
+"""The height x pitch sweep as an experiment: identical results for any worker count, resume,
+and the end-to-end demo."""
+
+import json
+
+from simbench.bench.config import parse_experiment
+from simbench.bench.experiments import run_experiment
+
+from ..render.conftest import need_mitsuba
+
+TINY = {"kind": "sweep_height_pitch", "heights_m": [0.085, 0.15], "pitches_deg": [25.0],
+        "seas": [{"name": "calm"}], "resolution": [212, 120]}
+
+
+def test_sweep_is_identical_for_any_worker_count_and_resumes(tmp_path):
+    need_mitsuba()
+    cfg = parse_experiment(TINY)
+    a = run_experiment(cfg, tmp_path / "a", workers=1)
+    b = run_experiment(cfg, tmp_path / "b", workers=2)
+    assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+    assert (tmp_path / "a/tables/sweep_height_pitch.md").read_text() == \
+        (tmp_path / "b/tables/sweep_height_pitch.md").read_text()
+    assert (tmp_path / "a/figures/sweep_error_ratio.png").is_file()
+    again = run_experiment(cfg, tmp_path / "a", workers=2)
+    assert all(c["status"] == "reused" for c in again["cases"].values())
+    for case in a["cases"].values():
+        m = case["metrics"]
+        assert m["raw"]["error_ratio"] > 0.5 and m["exact"]["error_ratio"] < m["raw"]["error_ratio"] / 3
+
+
+def test_demo_end_to_end(tmp_path):
+    need_mitsuba()
+    from simbench.bench.demo import run_demo
+
+    metrics = run_demo(tmp_path, resolution=(424, 240))
+    assert len(metrics["frames"]) == 3
+    for f in metrics["frames"]:
+        assert abs(f["draft_change_est"] - f["draft_change_true"]) < 0.003
+        assert f["heave_range_est"] < 0.02
+    assert (tmp_path / "report.md").is_file() and (tmp_path / "tables/demo.md").is_file()
