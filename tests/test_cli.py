@@ -111,3 +111,18 @@ def test_bad_rendered_configs_name_the_field(tmp_path, toml, field):
     path.write_text(toml)
     with pytest.raises(ConfigError, match=field):
         load_experiment(path)
+
+
+@settings(max_examples=200, deadline=None)
+@given(kind=st.sampled_from(["paper_replication", "table2_sim", "fig11_scans", "dataset",
+                             "sweep_height_pitch", "regression", "nope", ""]),
+       fields=st.dictionaries(st.sampled_from(["seed", "pitch_deg", "hs_m", "resolution", "spp",
+                                               "heights_m", "pitches_deg", "seas", "fps",
+                                               "duration_s", "preset", "matcher", "time_s",
+                                               "depths_cm", "camera_height_m", "bogus"]),
+                              values, max_size=4))
+def test_any_kind_with_random_values_gives_config_error_not_traceback(kind, fields):
+    try:
+        parse_experiment({"kind": kind, **fields})
+    except ConfigError as err:
+        assert "\n" not in str(err) and str(err)
