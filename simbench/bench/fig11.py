@@ -3,8 +3,9 @@ recall against the true obstacles.
 
 Truth for a scan: the surface scan should find every obstacle with a dry part; both
 underwater scans should find every underwater obstacle whose TRUE top depth grades DEADZONE
-or SEMISAFE (Algorithm 1 with the same R_h, D_change, D_draft, S_c). A detected cluster is
-matched to the true obstacle most of its pixels belong to (by the truth's object ids).
+or SEMISAFE (Algorithm 1 with the same R_h, D_change, D_draft, S_c). A cluster is a
+false alarm unless most of its pixels belong to a wanted obstacle; an obstacle counts as
+found when some cluster holds at least MIN_HIT_PIXELS of its pixels.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from simbench.scenes.layout import Layout
 
 PAPER_SCAN = ScanParams(heave_range=0.0138, draft_change=0.0357, draft=0.065,
                         safety_coefficient=2.0, min_points=40, max_range=2.5)
+MIN_HIT_PIXELS = 10
 COLORS = {"surface": (0.6, 0.2, 0.8), "underwater_raw": (0.95, 0.85, 0.1),
           "underwater_rectified": (0.1, 0.8, 0.3)}
 
@@ -50,12 +52,13 @@ def score_scans(scans: Scans, object_ids: np.ndarray, want: dict[str, set[int]])
     for s in scans:
         hits, false = set(), 0
         for ob in s.obstacles:
-            ids = object_ids[s.labels == ob.label]
-            top = int(np.bincount(ids).argmax())  # 0: mostly seabed or water, a false alarm
-            if top in want[s.name]:
-                hits.add(top)
-            else:
+            counts = np.bincount(object_ids[s.labels == ob.label])
+            top = int(counts.argmax())  # 0: mostly seabed or water, a false alarm
+            if top not in want[s.name]:
                 false += 1
+            # an obstacle is found by any cluster holding enough of its pixels (merged
+            # neighbours count for each of them)
+            hits |= {int(i) for i in np.flatnonzero(counts >= MIN_HIT_PIXELS) if int(i) in want[s.name]}
         n_clusters = len(s.obstacles)
         prec = (n_clusters - false) / n_clusters if n_clusters else float("nan")
         rec = len(hits) / len(want[s.name]) if want[s.name] else float("nan")
