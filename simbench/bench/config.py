@@ -112,6 +112,15 @@ class Table2Sim(RenderedScene):
         return self
 
 
+class Table4Sim(Table2Sim):
+    """Table IV from rendered frames: the boat pitched by -5 / 0 / +5 deg (calm water)."""
+
+    kind: Literal["table4_sim"] = "table4_sim"
+    name: str = "table4_sim"
+    hs_m: float = Field(0.0, ge=0.0, le=0.0, description="calm: the rotation is the variable")
+    times_s: tuple[float, ...] = (0.0,)
+
+
 class Fig11Scans(RenderedScene):
     """The three scans of Fig. 11 on a rendered pool scene, scored against the truth."""
 
@@ -139,6 +148,17 @@ class DatasetExperiment(Frozen):
     fps: float = Field(10.0, gt=0.0, le=90.0)
     resolution: tuple[int, int] = (848, 480)
     spp: int = Field(4, ge=1, le=4096)
+
+
+class Table3Sim(Frozen):
+    """Table III for each preset (hull + IMU), beside the paper's rows, with Algorithm 1
+    scored against the true heave."""
+
+    kind: Literal["table3_sim"] = "table3_sim"
+    name: str = "table3_sim"
+    seed: int = Field(0, ge=0, le=2**32 - 1)
+    presets: tuple[Literal["pool", "harbor", "pool-v1", "harbor-v1"], ...] = ("pool", "harbor")
+    duration_s: float = Field(60.0, gt=2.0, le=3600.0)
 
 
 class Sea(Frozen):
@@ -184,9 +204,9 @@ class SweepHeightPitch(Frozen):
 
 
 KINDS = ("paper_replication", "table2_sim", "fig11_scans", "dataset", "sweep_height_pitch",
-         "regression")
-Experiment = Annotated[Union[PaperReplication, Table2Sim, Fig11Scans, DatasetExperiment,
-                             SweepHeightPitch], Field(discriminator="kind")]
+         "regression", "table3_sim", "table4_sim")
+Experiment = Annotated[Union[PaperReplication, Table2Sim, Table4Sim, Fig11Scans, DatasetExperiment,
+                             SweepHeightPitch, Table3Sim], Field(discriminator="kind")]
 
 
 class _Root(Frozen):

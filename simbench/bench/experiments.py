@@ -65,7 +65,22 @@ def _sweep(cfg, out: Path, workers=None, scheduler=None) -> dict:
     return run_sweep(cfg, out, workers, scheduler)
 
 
-RUNNERS = {"paper_replication": _replication, "table2_sim": _table2, "fig11_scans": _fig11,
+def _table3(cfg, out: Path) -> dict:
+    from simbench.scenes.presets import get_preset
+
+    from .simulate import run_simulation
+
+    return {p: run_simulation(get_preset(p), cfg.duration_s, out / p, cfg.seed) for p in cfg.presets}
+
+
+def _table4(cfg, out: Path) -> dict:
+    from .table4_sim import measure, write_table4_sim
+
+    setup = _setup(cfg)
+    return write_table4_sim(out, measure(setup), setup)
+
+
+RUNNERS = {"table3_sim": _table3, "table4_sim": _table4, "paper_replication": _replication, "table2_sim": _table2, "fig11_scans": _fig11,
            "dataset": _dataset, "sweep_height_pitch": _sweep, "regression": _sweep}
 PARALLEL = {"sweep_height_pitch", "regression"}
 
@@ -89,6 +104,6 @@ def run_experiment(path_or_config, out_dir: Path | str, workers: int | None = No
 def _report(out: Path, cfg) -> None:
     parts = [f"# {cfg.name}\n", f"Config (resolved):\n\n```toml\n{dump_toml(cfg)}```\n",
              f"Seed: {cfg.seed}\n"]
-    parts += [p.read_text() for p in sorted((out / "tables").glob("*.md"))]
-    parts += [f"![{p.stem}](figures/{p.name})\n" for p in sorted((out / "figures").glob("*.png"))]
+    parts += [p.read_text() for p in sorted(out.glob("**/tables/*.md"))]
+    parts += [f"![{p.stem}]({p.relative_to(out)})\n" for p in sorted(out.glob("**/figures/*.png"))]
     atomic_write_text(out / "report.md", "\n".join(parts))
