@@ -38,3 +38,19 @@ def test_demo_end_to_end(tmp_path):
         assert abs(f["draft_change_est"] - f["draft_change_true"]) < 0.003
         assert f["heave_range_est"] < 0.02
     assert (tmp_path / "report.md").is_file() and (tmp_path / "tables/demo.md").is_file()
+
+
+def test_sweep_on_a_dask_cluster_matches_the_local_run(tmp_path):
+    need_mitsuba()
+    import pytest
+
+    distributed = pytest.importorskip("distributed")
+    cfg = parse_experiment({**TINY, "heights_m": [0.085]})
+    local = run_experiment(cfg, tmp_path / "local", workers=1)
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=None)
+    try:
+        remote = run_experiment(cfg, tmp_path / "dask", scheduler=cluster.scheduler_address)
+    finally:
+        cluster.close()
+    assert json.dumps(local, sort_keys=True) == json.dumps(remote, sort_keys=True)
