@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simbench.algorithms.camera import StereoRig, from_paper_frame, to_paper_frame
+from simbench.algorithms.camera import StereoRig, to_paper_frame
 from simbench.algorithms.detection import ScanParams, Scans, scan
 from simbench.algorithms.refraction import rectify_depth, rectify_exact
 from simbench.algorithms.stereo import SgbmParams, depth_from_disparity, match, match_multirow
@@ -92,12 +92,3 @@ def error_stats(est: np.ndarray, truth: np.ndarray) -> dict:
     a = np.abs(e)
     return {"n": int(e.size), "median_abs": float(np.median(a)), "rmse": float(np.sqrt(np.mean(e**2))),
             "p95_abs": float(np.percentile(a, 95)), "median": float(np.median(e))}
-
-
-def true_points_p(truth, rig: StereoRig) -> np.ndarray:
-    """The truth's 3-D points in the paper frame P."""
-    return to_paper_frame(truth.true_points, rig)
-
-
-__all__ = ["Corrected", "correct", "error_stats", "from_paper_frame", "process", "scans_for",
-           "stereo_points", "true_points_p"]

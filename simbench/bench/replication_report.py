@@ -194,16 +194,20 @@ def _case_study(out: Path) -> dict:
             "matches_paper": c.raw_level.name == "DEADZONE" and c.rect_level.name == "SAFE"}
 
 
-def _fig10_summary(betas, plus, minus) -> dict:
-    def within(ch):
-        bad = np.abs(ch) > 0.5
-        return float(betas[np.argmax(bad) - 1]) if bad.any() and bad.argmax() > 0 else (
-            float(betas[-1]) if not bad.any() else None)
+def _within_half_cm(betas: np.ndarray, change: np.ndarray):
+    """Largest beta (deg) up to which every |change| stays within 0.5 cm (None if none)."""
+    bad = np.abs(change) > 0.5
+    if not bad.any():
+        return float(betas[-1])
+    first = int(bad.argmax())
+    return float(betas[first - 1]) if first > 0 else None
 
+
+def _fig10_summary(betas, plus, minus) -> dict:
     return {"max_abs_change_cm_plus_beta": float(np.abs(plus).max()),
             "max_abs_change_cm_minus_beta": float(np.abs(minus).max()),
-            "within_half_cm_up_to_deg_plus_beta": within(plus),
-            "within_half_cm_up_to_deg_minus_beta": within(minus)}
+            "within_half_cm_up_to_deg_plus_beta": _within_half_cm(betas, plus),
+            "within_half_cm_up_to_deg_minus_beta": _within_half_cm(betas, minus)}
 
 
 def _report(out: Path, cfg: PaperReplication, summary: dict) -> None:
