@@ -198,6 +198,7 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
     if out.exists():
         raise DatasetError(f"--out: {out} exists and is not a complete dataset; remove it")
     partial = out.with_name(out.name + ".partial")
+    _claim(partial, cfg)
     mav = partial / "mav0"
     preset = get_preset(cfg.preset)
     t0 = time.perf_counter()
@@ -238,11 +239,22 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
     for name, d in yamls.items():
         atomic_write_text(mav / name / "sensor.yaml", _yaml(d))
     atomic_write_text(mav / "body.yaml", _body_yaml(preset, rig0))
+    (partial / ".generate_config.json").unlink(missing_ok=True)
     _manifest(partial, cfg, variant)
     atomic_write_text(partial / "COMPLETE", "complete\n")
     partial.rename(out)
     clock.writing_s += time.perf_counter() - t1
     return out
+
+
+def _claim(partial: Path, cfg: GenerateConfig) -> None:
+    """Mark a partial build with its config; resuming one built with another is refused."""
+    stamp = partial / ".generate_config.json"
+    want = json.dumps(asdict(cfg), sort_keys=True)
+    if stamp.is_file() and stamp.read_text() != want:
+        raise DatasetError(f"{partial} holds a partial build with another config; rerun with "
+                           "--restart to discard it")
+    atomic_write_text(stamp, want)
 
 
 def _progress(n: int, on: bool):

@@ -105,3 +105,13 @@ def test_killed_run_resumes_and_never_looks_complete(dataset, tmp_path, monkeypa
     assert verify(out) == []
     a = json.loads((dataset / "manifest.json").read_text())["files"]
     assert json.loads((out / "manifest.json").read_text())["files"] == a
+
+
+def test_a_partial_build_of_another_config_is_not_resumed(tmp_path):
+    from dataclasses import replace
+
+    partial = tmp_path / "ds.partial"
+    datasets._claim(partial, CFG)
+    with pytest.raises(DatasetError, match="another config"):
+        datasets._claim(partial, replace(CFG, seed=CFG.seed + 1))
+    datasets._claim(partial, CFG)  # the same config resumes
