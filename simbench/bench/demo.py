@@ -22,7 +22,7 @@ from simbench.scenes.presets import get_preset
 
 from . import fig11
 from .height_pitch import confusion
-from .io import atomic_write_text, write_json, write_table
+from .io import write_json, write_report, write_table
 from .pipeline import process, scans_for
 from .simulate import simulate
 
@@ -129,7 +129,4 @@ def _tables(out: Path, rows) -> None:
 
 
 def _report(out: Path, preset, seed: int) -> None:
-    parts = [f"# simbench demo: {preset.name}, seed {seed}\n", (__doc__ or "") + "\n",
-             (out / "tables" / "demo.md").read_text()]
-    parts += [f"![{p.stem}](figures/{p.name})\n" for p in sorted((out / "figures").glob("*.png"))]
-    atomic_write_text(out / "report.md", "\n".join(parts))
+    write_report(out, [f"# simbench demo: {preset.name}, seed {seed}\n", (__doc__ or "") + "\n"])

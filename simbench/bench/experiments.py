@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import Fig11Scans, PaperReplication, Table2Sim, dump_toml, load_experiment
-from .io import atomic_write_text, write_json
+from .io import write_json, write_report
 
 
 def _replication(cfg: PaperReplication, out: Path) -> dict:
@@ -104,6 +104,4 @@ def run_experiment(path_or_config, out_dir: Path | str, workers: int | None = No
 def _report(out: Path, cfg) -> None:
     parts = [f"# {cfg.name}\n", f"Config (resolved):\n\n```toml\n{dump_toml(cfg)}```\n",
              f"Seed: {cfg.seed}\n"]
-    parts += [p.read_text() for p in sorted(out.glob("**/tables/*.md"))]
-    parts += [f"![{p.stem}]({p.relative_to(out)})\n" for p in sorted(out.glob("**/figures/*.png"))]
-    atomic_write_text(out / "report.md", "\n".join(parts))
+    write_report(out, parts)

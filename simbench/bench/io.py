@@ -69,3 +69,13 @@ def save_figure(fig, path: Path | str, dpi: int = 120) -> Path:
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None}, bbox_inches="tight")
     plt.close(fig)
     return atomic_write_bytes(path, buf.getvalue())
+
+
+def write_report(out_dir: Path | str, head: Sequence[str]) -> Path:
+    """``report.md``: the ``head`` paragraphs, then every ``tables/*.md`` and every
+    ``figures/*.png`` under ``out_dir`` (sub-folders included), in path order."""
+    out = Path(out_dir)
+    parts = list(head)
+    parts += [p.read_text() for p in sorted(out.glob("**/tables/*.md"))]
+    parts += [f"![{p.stem}]({p.relative_to(out).as_posix()})\n" for p in sorted(out.glob("**/figures/*.png"))]
+    return atomic_write_text(out / "report.md", "\n".join(parts))

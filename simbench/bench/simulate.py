@@ -18,7 +18,7 @@ from simbench.scenes.imu import EUROC_IMU_HEADER, ImuStreams
 from simbench.scenes.presets import Preset
 from simbench.wave import WaveField
 
-from .io import atomic_write_text
+from .io import atomic_write_text, write_report
 
 BASE_NS = 1_700_000_000_000_000_000
 GT_HEADER = ("#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], "
@@ -146,6 +146,4 @@ def _report(out: Path, preset: Preset, duration_s: float, seed: int) -> None:
              f"Preset: `{preset}`\n",
              "EuRoC files: `mav0/imu0/data.csv` (noisy), `mav0/imu0_clean/data.csv`, "
              "`mav0/state_groundtruth_estimate0/data.csv`.\n"]
-    parts += [p.read_text() for p in sorted((out / "tables").glob("*.md"))]
-    parts += [f"![{p.stem}](figures/{p.name})\n" for p in sorted((out / "figures").glob("*.png"))]
-    atomic_write_text(out / "report.md", "\n".join(parts))
+    write_report(out, parts)

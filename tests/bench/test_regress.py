@@ -1,7 +1,6 @@
 """`simbench regress` passes on an unchanged algorithm and fails on a deliberately broken one."""
 
 import numpy as np
-import pytest
 
 from simbench.bench import regress
 from simbench.bench.config import parse_experiment
