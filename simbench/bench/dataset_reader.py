@@ -118,15 +118,24 @@ def verify(path: Path | str) -> list[str]:
         p = root / rel
         if not p.is_file():
             continue
-        lines = p.read_text().splitlines()
-        if not lines or lines[0] != header:
-            problems.append(f"bad header: {rel}")
-            continue
-        try:
-            stamps = np.array([int(line.split(",", 1)[0]) for line in lines[1:]], dtype=np.int64)
-        except ValueError:
-            problems.append(f"unparsable timestamp: {rel}")
-            continue
-        if np.any(np.diff(stamps) <= 0):
-            problems.append(f"timestamps not strictly increasing: {rel}")
+        problem = _check_csv(p, header)
+        if problem:
+            problems.append(f"{problem}: {rel}")
     return problems
+
+
+def _check_csv(path: Path, header: str) -> str | None:
+    """What is wrong with a CSV's header or timestamps (read line by line), or None."""
+    with open(path, encoding="utf-8") as f:
+        if f.readline().rstrip("\n") != header:
+            return "bad header"
+        last = None
+        for line in f:
+            try:
+                stamp = int(line.split(",", 1)[0])
+            except ValueError:
+                return "unparsable timestamp"
+            if last is not None and stamp <= last:
+                return "timestamps not strictly increasing"
+            last = stamp
+    return None

@@ -13,6 +13,7 @@ import hashlib
 import json
 import platform
 import shutil
+from collections import deque
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -22,8 +23,11 @@ from simbench.errors import ConfigError
 
 from .io import atomic_write_bytes, atomic_write_text, write_json
 
+from .euroc_imu import KALIBR_IMU_HEADER  # noqa: F401  (re-exported)
+
 CAM_HEADER = "#timestamp [ns],filename"
-KALIBR_IMU_HEADER = "timestamp,omega_x,omega_y,omega_z,alpha_x,alpha_y,alpha_z"
+CHUNK_S = 10.0
+"""Seconds of the run simulated, written and rendered per piece (memory holds one piece)."""
 FOLDERS = ("cam0", "cam1", "depth0", "apparent0", "objects0")
 LAYOUTS = ("harbor", "pool", "fig11")
 
@@ -179,18 +183,21 @@ class GenerationTimes:
 def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
              times: GenerationTimes | None = None) -> Path:
     """Generate the dataset at ``out`` (see the module docstring); returns its path.
-    ``times``, if given, accumulates where the wall time went."""
+    ``times``, if given, accumulates where the wall time went.
+
+    Streaming: the run is simulated CHUNK_S seconds at a time; each piece's IMU and
+    ground-truth rows are appended to the CSVs and its frames rendered and written before
+    the next piece is simulated, so memory does not grow with the duration. On a rerun the
+    simulation (cheap, deterministic) is redone and frames already on disk are kept."""
     import time
 
     clock = times if times is not None else GenerationTimes()
     from simbench.algorithms.camera import StereoRig
-    from simbench.render import render_stereo, scene_parts
-    from simbench.render.parts import TRUTH_GRID_M, truth_surface
-    from simbench.render.variant import active_variant
     from simbench.scenes import InitialPose
     from simbench.scenes.presets import get_preset
 
-    from .simulate import BASE_NS, simulate, write_euroc_imu
+    from .euroc_imu import EurocImuWriter
+    from .simulate import BASE_NS, SimStream, sample_index
 
     out = Path(out)
     if (out / "COMPLETE").exists():
@@ -199,39 +206,46 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
         raise DatasetError(f"--out: {out} exists and is not a complete dataset; remove it")
     partial = out.with_name(out.name + ".partial")
     _claim(partial, cfg)
+    for stale in partial.rglob(".*.tmp"):  # half-written files of a killed run
+        stale.unlink()
     mav = partial / "mav0"
     preset = get_preset(cfg.preset)
-    t0 = time.perf_counter()
-    run = simulate(preset, cfg.duration_s, cfg.seed, initial=InitialPose(x_m=-preset.mount.x_m))
-    t1 = time.perf_counter()
-    write_euroc_imu(partial, run)
-    _kalibr_copy(partial)
-    clock.simulation_s += t1 - t0
-    clock.writing_s += time.perf_counter() - t1
     layout = _layout(cfg)
     rig0 = StereoRig.d435i(preset.mount.height_m, preset.mount.pitch_rad, resolution=cfg.resolution)
     stamps = [BASE_NS + int(round(t * 1e9)) for t in cfg.frame_times]
+    frames = deque((k, float(t), ns, sample_index(float(t))) for k, (t, ns) in
+                   enumerate(zip(cfg.frame_times, stamps)))
     bar = _progress(len(stamps), progress)
-    variant = {"name": "", "libllvm": ""}
-    for k, (t, ns) in enumerate(zip(cfg.frame_times, stamps)):
-        if not _frame_done(mav, str(ns)):
+    t0 = time.perf_counter()
+    sim = SimStream(preset, cfg.duration_s, cfg.seed, initial=InitialPose(x_m=-preset.mount.x_m),
+                    chunk_s=CHUNK_S)
+    pieces = iter(sim)
+    with EurocImuWriter(partial, sim.axes, kalibr=True) as writer:
+        while True:
             t0 = time.perf_counter()
-            rig = rig0.moved(*run.camera_pose(float(t)))
-            parts = scene_parts(layout, run.wave_field, float(t))
-            frame = render_stereo(parts, rig, cfg.spp, seed=cfg.seed + 2 * k,
-                                  surface=truth_surface(run.wave_field, float(t), layout.extent,
-                                                        TRUTH_GRID_M))
+            piece = next(pieces, None)
             t1 = time.perf_counter()
-            _write_frame(mav, str(ns), frame)
-            clock.rendering_s += t1 - t0
+            clock.simulation_s += t1 - t0
+            if piece is None:
+                break
+            writer.add(piece.trajectory, piece.streams)
             clock.writing_s += time.perf_counter() - t1
-            clock.frames_rendered += 1
-        bar.update(1)
+            end = piece.first + piece.trajectory.t.size
+            while frames and frames[0][3] < end:
+                k, t, ns, i = frames.popleft()
+                if not _frame_done(mav, str(ns)):
+                    tr = piece.trajectory
+                    pose = (tr.cam_position[i - piece.first], tr.cam_rotation[i - piece.first])
+                    _render_frame(cfg, mav, layout, sim.wave_field, rig0.moved(*pose), k, t, ns, clock)
+                bar.update(1)
+        t1 = time.perf_counter()
+        writer.close()
     bar.close()
-    t1 = time.perf_counter()
+    from simbench.render.variant import active_variant
+
     choice = active_variant()
-    if choice is not None:
-        variant = {"name": choice.name, "libllvm": choice.libllvm}
+    variant = {"name": "", "libllvm": ""} if choice is None else {"name": choice.name,
+                                                                 "libllvm": choice.libllvm}
     _write_indexes(partial, stamps)
     model = preset.imu_model()
     yamls = _sensor_yamls(cfg, rig0, preset, model.axes,
@@ -245,6 +259,25 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
     partial.rename(out)
     clock.writing_s += time.perf_counter() - t1
     return out
+
+
+def _render_frame(cfg: GenerateConfig, mav: Path, layout, wave_field, rig, k: int, t: float,
+                  ns: int, clock: GenerationTimes) -> None:
+    """Render frame k (time t s, stamp ns) seen by ``rig`` and write its files."""
+    import time
+
+    from simbench.render import render_stereo, scene_parts
+    from simbench.render.parts import TRUTH_GRID_M, truth_surface
+
+    t0 = time.perf_counter()
+    parts = scene_parts(layout, wave_field, t)
+    frame = render_stereo(parts, rig, cfg.spp, seed=cfg.seed + 2 * k,
+                          surface=truth_surface(wave_field, t, layout.extent, TRUTH_GRID_M))
+    t1 = time.perf_counter()
+    _write_frame(mav, str(ns), frame)
+    clock.rendering_s += t1 - t0
+    clock.writing_s += time.perf_counter() - t1
+    clock.frames_rendered += 1
 
 
 def _claim(partial: Path, cfg: GenerateConfig) -> None:
@@ -271,12 +304,6 @@ def _progress(n: int, on: bool):
                 pass
         return _Null()
     return tqdm(total=n, desc="frames", unit="frame")
-
-
-def _kalibr_copy(root: Path) -> None:
-    """imu0.csv at the dataset root with Kalibr's header (same rows as mav0/imu0)."""
-    lines = (root / "mav0" / "imu0" / "data.csv").read_text().splitlines()
-    atomic_write_text(root / "imu0.csv", KALIBR_IMU_HEADER + "\n" + "\n".join(lines[1:]) + "\n")
 
 
 def _write_indexes(root: Path, stamps: list[int]) -> None:

@@ -28,7 +28,11 @@ class HeaveSeries:
     true: np.ndarray
 
     def stats(self) -> dict:
+        """bias, MAE (m), MAE relative to the mean true range, mean true range, count; all
+        None (n = 0) when the run is shorter than the window."""
         e = self.estimated - self.true
+        if not e.size:
+            return {"bias_m": None, "mae_m": None, "relative_error": None, "mean_true_m": None, "n": 0}
         mean_true = float(np.mean(self.true))
         return {"bias_m": float(np.mean(e)), "mae_m": float(np.mean(np.abs(e))),
                 "relative_error": float(np.mean(np.abs(e)) / mean_true) if mean_true > 0 else None,

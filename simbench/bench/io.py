@@ -11,21 +11,46 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 
+class AtomicFile:
+    """A file written piece by piece that appears at ``path`` only when complete: writes go
+    to a temp file in the same folder; ``commit`` fsyncs and renames it into place,
+    ``abort`` (or leaving a ``with`` block by an exception) removes it. Text is UTF-8."""
+
+    def __init__(self, path: Path | str):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        fd, self._tmp = tempfile.mkstemp(dir=self.path.parent, prefix=f".{self.path.name}.",
+                                         suffix=".tmp")
+        self._f = os.fdopen(fd, "wb")
+
+    def write(self, data: bytes | str) -> None:
+        self._f.write(data.encode("utf-8") if isinstance(data, str) else data)
+
+    def commit(self) -> Path:
+        self._f.flush()
+        os.fsync(self._f.fileno())
+        self._f.close()
+        os.replace(self._tmp, self.path)
+        return self.path
+
+    def abort(self) -> None:
+        if not self._f.closed:
+            self._f.close()
+        Path(self._tmp).unlink(missing_ok=True)
+
+    def __enter__(self) -> "AtomicFile":
+        return self
+
+    def __exit__(self, kind, *_) -> None:
+        if kind is not None:
+            self.abort()
+
+
 def atomic_write_bytes(path: Path | str, data: bytes) -> Path:
     """Write ``data`` to ``path`` via a temp file in the same folder and an atomic rename."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    with AtomicFile(path) as f:
+        f.write(data)
+        return f.commit()
 
 
 def atomic_write_text(path: Path | str, text: str) -> Path:

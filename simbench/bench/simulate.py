@@ -7,24 +7,29 @@ the IMU noise. Timestamps are int nanoseconds from BASE_NS.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 
 from simbench.scenes import FloatingHull, InitialPose
-from simbench.scenes.floating import quat_to_matrix
-from simbench.scenes.imu import EUROC_IMU_HEADER, ImuStreams
+from simbench.scenes.imu import ImuStreams
 from simbench.scenes.presets import Preset
 from simbench.wave import WaveField
 
-from .io import atomic_write_text, write_report
+from . import euroc_imu
+from .euroc_imu import BASE_NS, GT_HEADER, EurocImuWriter  # noqa: F401  (re-exported)
+from .io import write_report
 
-BASE_NS = 1_700_000_000_000_000_000
-GT_HEADER = ("#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], "
-             "q_RS_y [], q_RS_z [], v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], "
-             "b_w_RS_S_x [rad s^-1], b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], "
-             "b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], b_a_RS_S_z [m s^-2]")
+RECORD_HZ = 1000.0
+"""Rate (Hz) the hull's trajectory is recorded at (every physics step)."""
+
+
+def sample_index(t_s: float) -> int:
+    """Index of the trajectory sample nearest t_s (s from the start)."""
+    return int(np.rint(t_s * RECORD_HZ))
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,74 +46,76 @@ class SimRun:
     def camera_pose(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         """(left camera centre in W, world-from-camera rotation) at the sample nearest t_s:
         the hull pose times the mount (the trajectory's cam site)."""
-        i = int(np.argmin(np.abs(self.trajectory.t - t_s)))
+        i = min(max(sample_index(t_s), 0), self.trajectory.t.size - 1)
         return self.trajectory.cam_position[i], self.trajectory.cam_rotation[i]
+
+
+@dataclass(frozen=True, eq=False)
+class SimPiece:
+    """A stretch of a streamed run: its trajectory samples (global sample indices ``first``
+    onward) and the IMU samples completed with it."""
+
+    trajectory: object
+    streams: ImuStreams
+    first: int
+
+
+class SimStream:
+    """A preset's run simulated piece by piece (``iter``), holding one piece at a time.
+
+    The hull runs from ``initial`` for duration_s (s); seeds: one root SeedSequence(seed),
+    child 0 realises the waves (and the gusts), child 1 the IMU noise. Joined, the pieces
+    are ``simulate``'s run bit for bit, whatever chunk_s (s).
+    """
+
+    def __init__(self, preset: Preset, duration_s: float, seed: int = 0, n_components: int = 64,
+                 initial: InitialPose = InitialPose(), chunk_s: float = 10.0) -> None:
+        if not duration_s > 0:
+            raise ValueError(f"duration_s must be > 0 s, got {duration_s}")
+        waves, self._imu_seed = np.random.SeedSequence(seed).spawn(2)
+        self.preset, self.duration_s, self.seed, self.chunk_s = preset, duration_s, seed, chunk_s
+        self.wave_field = WaveField.from_spectrum(preset.spectrum, n_components, waves,
+                                                  depth=preset.water_depth)
+        self.hull = FloatingHull(wave_field=self.wave_field, mount=preset.mount, seed=waves,
+                                 initial=initial, disturbance=preset.gusts,
+                                 heading_hold=preset.heading_hold)
+        self.model = preset.imu_model()
+        self.axes = np.asarray(self.model.axes)
+
+    def __iter__(self) -> Iterator[SimPiece]:
+        sampler = self.model.sampler(self._imu_seed)
+        chunks = self.hull.run_chunks(self.duration_s, RECORD_HZ, self.chunk_s)
+        ahead, first = next(chunks), 0
+        while ahead is not None:
+            tr, ahead = ahead, next(chunks, None)
+            streams = sampler.feed(tr.t, tr.imu_specific_force, tr.imu_angular_rate,
+                                   final=ahead is None)
+            yield SimPiece(tr, streams, first)
+            first += tr.t.size
 
 
 def simulate(preset: Preset, duration_s: float, seed: int = 0, n_components: int = 64,
              initial: InitialPose = InitialPose()) -> SimRun:
     """Run the hull of ``preset`` for ``duration_s`` s from ``initial`` and sample its IMU."""
-    if not duration_s > 0:
-        raise ValueError(f"duration_s must be > 0 s, got {duration_s}")
-    waves, imu = np.random.SeedSequence(seed).spawn(2)
-    field = WaveField.from_spectrum(preset.spectrum, n_components, waves, depth=preset.water_depth)
-    hull = FloatingHull(wave_field=field, mount=preset.mount, seed=waves, initial=initial,
-                        disturbance=preset.gusts, heading_hold=preset.heading_hold)
-    traj = hull.run(duration_s, record_hz=1000.0)
-    model = preset.imu_model()
-    streams = model.sample(traj.t, traj.imu_specific_force, traj.imu_angular_rate, imu)
-    return SimRun(preset, traj, streams, seed, np.asarray(model.axes), field)
-
-
-def _rows(t_ns: np.ndarray, *cols: np.ndarray) -> str:
-    lines = []
-    data = np.column_stack(cols)
-    for stamp, row in zip(t_ns, data):
-        lines.append(f"{int(stamp)}," + ",".join(f"{v + 0.0:.9g}" for v in row))
-    return "\n".join(lines) + "\n"
-
-
-def _quat_from_matrix(r: np.ndarray) -> np.ndarray:
-    """(n, 4) unit quaternions (w, x, y, z), w >= 0, of (n, 3, 3) rotations."""
-    from scipy.spatial.transform import Rotation
-
-    xyzw = Rotation.from_matrix(r).as_quat()
-    q = np.column_stack([xyzw[:, 3], xyzw[:, :3]])
-    return q * np.where(q[:, :1] < 0, -1.0, 1.0)
+    stream = SimStream(preset, duration_s, seed, n_components, initial, chunk_s=math.inf)
+    (piece,) = list(stream)
+    return SimRun(preset, piece.trajectory, piece.streams, seed, stream.axes, stream.wave_field)
 
 
 def ground_truth(run: SimRun, t_s: np.ndarray) -> dict:
     """Pose, velocity and biases of the IMU sensor frame S in W at times t_s (s)."""
-    tr = run.trajectory
-    interp = lambda a: np.column_stack([np.interp(t_s, tr.t, a[:, k]) for k in range(a.shape[1])])  # noqa: E731
-    quat = interp(tr.quaternion)
-    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
-    r_ws = quat_to_matrix(quat) @ run.axes.T  # world-from-site (= body axes) @ site-from-sensor
-    acc, gyr = run.streams.accel, run.streams.gyro
-    t_acc, t_gyr = acc.t_ns * 1e-9, gyr.t_ns * 1e-9
-    b_a = np.column_stack([np.interp(t_s, t_acc, acc.bias[:, k]) for k in range(3)])
-    b_w = np.column_stack([np.interp(t_s, t_gyr, gyr.bias[:, k]) for k in range(3)])
-    return {"p": interp(tr.imu_position), "q": _quat_from_matrix(r_ws), "v": interp(tr.imu_velocity),
-            "b_w": b_w, "b_a": b_a}
+    tr, acc, gyr = run.trajectory, run.streams.accel, run.streams.gyro
+    traj = {k: getattr(tr, k) for k in ("t", "quaternion", "imu_position", "imu_velocity")}
+    return euroc_imu.ground_truth(t_s, traj, {"t_ns": acc.t_ns, "bias": acc.bias},
+                                  {"t_ns": gyr.t_ns, "bias": gyr.bias}, run.axes)
 
 
 def write_euroc_imu(out_dir: Path | str, run: SimRun) -> list[Path]:
     """mav0/imu0 (noisy), mav0/imu0_clean and mav0/state_groundtruth_estimate0 data.csv files
     at the accelerometer rate (the gyro interpolated onto its stamps)."""
-    mav = Path(out_dir) / "mav0"
-    written = []
-    for folder, clean in (("imu0", False), ("imu0_clean", True)):
-        table = run.streams.combined(run.streams.accel.rate_hz, clean=clean)
-        text = EUROC_IMU_HEADER + "\n" + _rows(BASE_NS + table.t_ns, table.angular_rate,
-                                               table.specific_force)
-        written.append(atomic_write_text(mav / folder / "data.csv", text))
-    rate = run.streams.accel.rate_hz
-    t_s = run.trajectory.t[0] + np.arange(len(run.streams.accel.t_ns)) / rate
-    gt = ground_truth(run, t_s)
-    t_ns = BASE_NS + np.round(t_s * 1e9).astype(np.int64)
-    text = GT_HEADER + "\n" + _rows(t_ns, gt["p"], gt["q"], gt["v"], gt["b_w"], gt["b_a"])
-    written.append(atomic_write_text(mav / "state_groundtruth_estimate0" / "data.csv", text))
-    return written
+    with EurocImuWriter(out_dir, run.axes) as writer:
+        writer.add(run.trajectory, run.streams)
+        return writer.close()
 
 
 def run_simulation(preset: Preset, duration_s: float, out_dir: Path | str, seed: int = 0) -> dict:

@@ -2,8 +2,10 @@
 thrust rocking the boat in roll and pitch (the harbor row of Table III: 2-3 deg of roll and
 pitch with only half a centimetre of heave).
 
-A ``Gusts`` disturbance is band-limited Gaussian torque about the body x (roll) and y
-(pitch) axes, flat in its band, scaled to the given RMS, deterministic from a seed.
+A ``Gusts`` disturbance is band-limited torque about the body x (roll) and y (pitch) axes,
+flat in its band, with the given RMS, deterministic from a seed: a random-phase sum of
+sinusoids (bandnoise.py), so any stretch of steps can be evaluated on its own and a run
+streamed in pieces sees the same torque as one run whole.
 """
 
 from __future__ import annotations
@@ -12,15 +14,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .bandnoise import BandNoise
+
 
 @dataclass(frozen=True)
 class Gusts:
     """Band-limited torque. roll_torque_rms, pitch_torque_rms: N m RMS about body x and y;
-    band_hz: (low, high) of the flat spectrum (Hz)."""
+    band_hz: (low, high) of the flat spectrum (Hz); ramp_s: the torque fades in over the first
+    ramp_s seconds (raised cosine), so the start is not a step: a step of a few N m rings the
+    lightly damped pitch and heave modes (~1 Hz) for seconds, which real gusts do not do."""
 
     roll_torque_rms: float = 0.0
     pitch_torque_rms: float = 0.0
     band_hz: tuple[float, float] = (0.05, 0.5)
+    ramp_s: float = 3.0
 
     def __post_init__(self) -> None:
         if self.roll_torque_rms < 0 or self.pitch_torque_rms < 0:
@@ -28,18 +35,34 @@ class Gusts:
         lo, hi = self.band_hz
         if not 0 < lo < hi:
             raise ValueError(f"band_hz must satisfy 0 < low < high, got {self.band_hz}")
+        if not self.ramp_s >= 0:
+            raise ValueError(f"ramp_s must be >= 0 s, got {self.ramp_s}")
 
-    def torques(self, n: int, dt: float, seed) -> np.ndarray:
-        """(n, 2) roll and pitch torques (N m, body axes) at steps of dt (s)."""
-        rng = np.random.default_rng(seed)
-        f = np.fft.rfftfreq(n, dt)
-        band = (f >= self.band_hz[0]) & (f <= self.band_hz[1])
-        out = np.zeros((n, 2))
-        for k, rms in enumerate((self.roll_torque_rms, self.pitch_torque_rms)):
-            spec = (rng.normal(size=f.size) + 1j * rng.normal(size=f.size)) * band
-            x = np.fft.irfft(spec, n)
-            std = x.std()
-            out[:, k] = x * (rms / std) if std > 0 and rms > 0 else 0.0
+    def source(self, seed) -> "GustTorque":
+        """The torque realisation of ``seed`` (int, SeedSequence or Generator seed)."""
+        noise = BandNoise.draw((self.roll_torque_rms, self.pitch_torque_rms), *self.band_hz,
+                               np.random.default_rng(seed))
+        return GustTorque(noise, self.ramp_s)
+
+    def torques(self, n: int, dt: float, seed, start: int = 0) -> np.ndarray:
+        """(n, 2) roll and pitch torques (N m, body axes) at steps start .. start + n - 1 of
+        dt (s)."""
+        return self.source(seed).at((start + np.arange(n)) * dt)
+
+
+@dataclass(frozen=True, eq=False)
+class GustTorque:
+    """One realisation of Gusts: ``at(t_s)`` gives the (n, 2) torques (N m) at times t_s (s)."""
+
+    noise: BandNoise
+    ramp_s: float
+
+    def at(self, t_s: np.ndarray) -> np.ndarray:
+        t_s = np.asarray(t_s, dtype=float)
+        out = self.noise.at(t_s)
+        if self.ramp_s > 0:
+            x = np.clip(t_s / self.ramp_s, 0.0, 1.0)
+            out *= (0.5 - 0.5 * np.cos(np.pi * x))[:, None]
         return out
 
 

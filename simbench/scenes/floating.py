@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 import threading
 from dataclasses import dataclass
+from typing import Iterator
 
 import numpy as np
 
@@ -222,31 +223,50 @@ class FloatingHull:
         """Simulate duration_s (s) from the initial pose at t = 0, sampling every 1 / record_hz s.
 
         record_hz must divide the physics rate 1 / dt. Samples at t = 0, 1/record_hz, ...,
-        duration_s (inclusive when it falls on a sample).
+        duration_s (inclusive when it falls on a sample). The same as joining the pieces of
+        ``run_chunks`` (one piece).
+        """
+        return next(self.run_chunks(duration_s, record_hz, chunk_s=math.inf))
+
+    def run_chunks(self, duration_s: float, record_hz: float = 1000.0,
+                   chunk_s: float = 10.0) -> Iterator[Trajectory]:
+        """``run``'s samples as consecutive Trajectory pieces of chunk_s (s) each (the last
+        shorter), simulated as they are asked for: memory holds one piece, whatever the
+        duration. Joined, the pieces are ``run``'s trajectory bit for bit (the physics state
+        carries over; the gust torque is evaluated per step, not drawn per piece).
+
+        The passive callback is installed only while a piece is simulated, so other hulls
+        may run between pieces; do not interleave two iterations of the same FloatingHull.
         """
         stride = self._stride(record_hz)
         if not (math.isfinite(duration_s) and duration_s >= 0):
             raise ValueError(f"duration_s must be >= 0 s, got {duration_s!r}")
+        if not chunk_s > 0:
+            raise ValueError(f"chunk_s must be > 0 s, got {chunk_s!r}")
         n = int(math.floor(duration_s / (stride * self.dt) + 1e-9)) + 1
+        per = n if math.isinf(chunk_s) else max(1, int(round(chunk_s * record_hz)))
         mujoco = _mujoco()
         data = mujoco.MjData(self.model)
         data.qpos[:] = self.initial.qpos
-        sensors = np.empty((n, self.model.nsensordata))
-        qacc = np.empty((n, self.model.nv))
         self.kernel.reset()
-        gusts = self._gusts(n * stride + 1)
-        with _CALLBACK_LOCK:
-            previous = mujoco.get_mjcb_passive()
-            mujoco.set_mjcb_passive(self._callback(data, gusts))
-            try:
-                for i in range(n):
-                    mujoco.mj_step(self.model, data)  # sensors and qacc of the state at t_i
-                    sensors[i], qacc[i] = data.sensordata, data.qacc
-                    if stride > 1:
-                        mujoco.mj_step(self.model, data, nstep=stride - 1)
-            finally:
-                mujoco.set_mjcb_passive(previous)
-        return self._trajectory(np.arange(n) * (stride * self.dt), sensors, qacc)
+        gusts = self._gust_source()
+        for first in range(0, n, per):
+            m = min(per, n - first)
+            sensors = np.empty((m, self.model.nsensordata))
+            qacc = np.empty((m, self.model.nv))
+            torque = None if gusts is None else gusts.at((first * stride + np.arange(m * stride + 1)) * self.dt)
+            with _CALLBACK_LOCK:
+                previous = mujoco.get_mjcb_passive()
+                mujoco.set_mjcb_passive(self._callback(data, torque, first * stride))
+                try:
+                    for i in range(m):
+                        mujoco.mj_step(self.model, data)  # sensors and qacc of the state at t_i
+                        sensors[i], qacc[i] = data.sensordata, data.qacc
+                        if stride > 1:
+                            mujoco.mj_step(self.model, data, nstep=stride - 1)
+                finally:
+                    mujoco.set_mjcb_passive(previous)
+            yield self._trajectory((first + np.arange(m)) * (stride * self.dt), sensors, qacc)
 
     def _stride(self, record_hz: float) -> int:
         stride = 1.0 / (record_hz * self.dt) if record_hz > 0 else math.nan
@@ -255,17 +275,18 @@ class FloatingHull:
                              f"got {record_hz!r}")
         return int(round(stride))
 
-    def _gusts(self, n_steps: int) -> np.ndarray | None:
-        """(n_steps, 2) roll/pitch disturbance torques (N m, body axes) or None; seeded by a
+    def _gust_source(self):
+        """The roll/pitch disturbance torque (BandNoise, N m, body axes) or None; seeded by a
         child of the run's seed that the wave field never uses."""
         if self.disturbance is None:
             return None
         child = np.random.SeedSequence(self.seed.entropy, spawn_key=self.seed.spawn_key + (7,))
-        return self.disturbance.torques(n_steps, self.dt, child)
+        return self.disturbance.source(child)
 
-    def _callback(self, data, gusts: np.ndarray | None = None):
+    def _callback(self, data, gusts: np.ndarray | None = None, first_step: int = 0):
         """The passive-force callback: views into data taken once, one kernel call per step;
-        disturbance torques are added on the free joint's rotational dofs (body frame)."""
+        disturbance torques (rows for physics steps first_step, first_step + 1, ...) are
+        added on the free joint's rotational dofs (body frame)."""
         body = self.model.body(BODY).id
         pos, rot = data.xpos[body], data.xmat[body].reshape(3, 3)
         qvel, qfrc = data.qvel, data.qfrc_passive
@@ -276,7 +297,7 @@ class FloatingHull:
         def passive(model, d) -> None:
             qfrc[:] += force(d.time, pos, rot, qvel)
             if gusts is not None:
-                qfrc[3:5] += gusts[min(int(round(d.time / dt)), last)]
+                qfrc[3:5] += gusts[min(int(round(d.time / dt)) - first_step, last)]
             if hold is not None:
                 qfrc[3:6] += hold.torque(rot, qvel[3:6], yaw0)
 

@@ -8,7 +8,7 @@ rate (the continuous-time Kalibr/EuRoC noise model, plus what the chip adds):
 
 b_on: turn-on bias, drawn once per axis; b_rw: bias random walk, density K (a cumsum of
 N(0, K^2 / rate) steps); n: white noise, density N (discrete std N * sqrt(rate)); v: optional
-band-limited vibration (accelerometer only); clip: the selected range; Q: the ADC's two's-
+band-limited vibration (accelerometer only, a random-phase sum of sinusoids); clip: the selected range; Q: the ADC's two's-
 complement code, step = 2 * range / 2**bits. ``bias`` = b_on + b_rw, the EuRoC ground truth's
 b_w / b_a.
 
@@ -20,8 +20,10 @@ which Z reads about -9.8 at rest (Table III). The same rotation applies to both 
 Time: the chip samples on its own clock at t[0] + k / rate; each sample's timestamp carries
 the jitter (a timestamping error, clipped to a quarter period so it never reorders samples),
 not its value. Seeds: one SeedSequence in; per sensor and per process (white noise, turn-on
-bias, random walk, jitter, vibration) a child derived from it without consuming it, so the
-same seed gives the same streams and switching vibration on changes no other draw.
+bias, random walk, jitter, vibration) a child derived from it without consuming it, and per
+block of ImuSampler.BLOCK_S seconds of samples a child of that, so the same seed gives the
+same streams, switching vibration on changes no other draw, and a stream is the same whole
+or streamed in pieces (``ImuModel.sampler``), a longer run extending a shorter one.
 """
 
 from __future__ import annotations
@@ -77,8 +79,9 @@ class Vibration:
     Table III's "typical frequency" of 2-3 Hz on Z, which waves on this hull cannot produce
     (FINDINGS.md), fits Vibration(rms=0.055, centre_hz=2.5, bandwidth_hz=1.0): the sea row's
     Z std of 0.06 m/s^2 less the white noise (0.023 at 250 Hz) leaves about 0.055. It is
-    Gaussian noise band-passed by FFT over the whole stream, so one realisation is periodic
-    over the stream and a longer stream is a new realisation, not an extension.
+    a random-phase sum of 64 sinusoids over the band (bandnoise.py): its RMS over a long
+    stream is ``rms`` (within a few percent over a minute), and a longer stream extends a
+    shorter one rather than redrawing it.
     """
 
     rms: float
@@ -267,6 +270,16 @@ class ImuStreams:
     accel: ImuStream
     gyro: ImuStream
 
+    @staticmethod
+    def join(pieces: "list[ImuStreams]") -> "ImuStreams":
+        """Consecutive pieces (from ImuSampler.feed) as one ImuStreams."""
+        def cat(name: str) -> ImuStream:
+            parts = [getattr(p, name) for p in pieces]
+            arrays = (_readonly(np.concatenate([getattr(p, f) for p in parts]))
+                      for f in ("t_ns", "values", "bias", "clean"))
+            return ImuStream(*arrays, rate_hz=parts[0].rate_hz)
+        return ImuStreams(cat("accel"), cat("gyro"))
+
     def combined(self, rate_hz: float, clean: bool = False) -> ImuTable:
         """Both sensors on one sensor's timestamps, as in EuRoC's imu0/data.csv.
 
@@ -333,45 +346,173 @@ class ImuModel:
         angular_rate: true angular rate, rad/s, IMU site frame, shape (N, 3).
         seed: int >= 0 or SeedSequence (not consumed: the same one gives the same streams).
         returns: ImuStreams; each sensor samples at t[0] + k / rate for every k with
-            k / rate <= t[-1] - t[0], values in the sensor frame.
+            k / rate <= t[-1] - t[0], values in the sensor frame. The same, bit for bit, as
+            feeding the truth to ``sampler(seed)`` in pieces of any length.
         """
-        tau, t0_ns = _time_base(t)
-        f = _motion("specific_force", specific_force, tau.size)
-        w = _motion("angular_rate", angular_rate, tau.size)
-        root = _seed_sequence(seed)
-        accel = self._stream(_ACCEL, self.accel_hz, tau, t0_ns, f, _child(root, _ACCEL))
-        gyro = self._stream(_GYRO, self.gyro_hz, tau, t0_ns, w, _child(root, _GYRO))
-        return ImuStreams(accel, gyro)
+        _time_base(t)  # the whole time base is checked at once here
+        return self.sampler(seed).feed(t, specific_force, angular_rate, final=True)
 
-    def _stream(
-        self, sensor: int, rate: float, tau: np.ndarray, t0_ns: int, truth: np.ndarray, ss
-    ) -> ImuStream:
-        """One sensor's stream from truth (site frame) on tau (s from t[0])."""
-        spec = self.noise._spec(sensor)
-        n = math.floor(tau[-1] * rate + 1e-9) + 1
-        t_k = np.arange(n) / rate
+    def sampler(self, seed: int | np.random.SeedSequence) -> "ImuSampler":
+        """A streaming sampler: ``ImuSampler.feed`` the truth piece by piece."""
+        return ImuSampler(self, seed)
+
+
+class ImuSampler:
+    """``ImuModel.sample`` for a truth that arrives in pieces (a long run, streamed).
+
+    feed(t, specific_force, angular_rate, final) takes the next piece (consecutive, the same
+    uniform step) and returns the samples completed so far: every sensor works in fixed
+    blocks of BLOCK_S seconds of its own samples, and a block is produced once the truth
+    covers its last anti-aliasing window (at ``final``, the rest). Each block's noise comes
+    from its own seed child and its resampling from the truth around it alone, so the
+    output does not depend on how the truth was cut; memory holds about one block.
+    """
+
+    BLOCK_S = 8.0
+
+    def __init__(self, model: ImuModel, seed: int | np.random.SeedSequence) -> None:
+        root = _seed_sequence(seed)
+        self.model = model
+        self._sensors = [_SensorState(model, _ACCEL, model.accel_hz, _child(root, _ACCEL)),
+                         _SensorState(model, _GYRO, model.gyro_hz, _child(root, _GYRO))]
+        self._t0: float | None = None
+        self._t0_ns = 0
+        self._step = 0.0
+        self._tau = np.empty(0)
+        self._truth = [np.empty((0, 3)), np.empty((0, 3))]
+        self._done = False
+
+    def feed(self, t: np.ndarray, specific_force: np.ndarray, angular_rate: np.ndarray,
+             final: bool = False) -> ImuStreams:
+        """Take the next piece of the truth (shapes as in ImuModel.sample); return the new
+        samples of both sensors (possibly none); ``final`` marks the last piece."""
+        _require(not self._done, "feed after the final piece")
+        t = np.asarray(t, dtype=float)
+        _require(t.ndim == 1, f"t must be 1-D with >= 2 samples, got shape {t.shape}")
+        _require(bool(np.all(np.isfinite(t))), "t must be finite")
+        f = _motion("specific_force", specific_force, t.size)
+        w = _motion("angular_rate", angular_rate, t.size)
+        if self._t0 is None and t.size:
+            self._t0, self._t0_ns = float(t[0]), int(np.rint(t[0] * 1e9))
+        if t.size:
+            self._append(t - self._t0, f, w)
+        if final:
+            _require(self._tau.size >= 2, f"t must be 1-D with >= 2 samples, got shape {t.shape}")
+            self._done = True
+        end = self._tau[-1] if self._tau.size else 0.0
+        out = [s.produce(self._tau, self._truth[k], end, final, self._t0_ns)
+               for k, s in enumerate(self._sensors)]
+        self._trim()
+        return ImuStreams(*out)
+
+    def _append(self, tau: np.ndarray, f: np.ndarray, w: np.ndarray) -> None:
+        joined = np.concatenate([self._tau[-1:], tau])
+        steps = np.diff(joined)
+        _require(bool(np.all(steps > 0)), "t must be strictly increasing")
+        if not self._step and joined.size >= 2:
+            self._step = (joined[-1] - joined[0]) / (joined.size - 1)
+        if self._step:
+            worst = float(np.max(np.abs(steps - self._step))) if steps.size else 0.0
+            _require(worst <= _UNIFORM_RTOL * self._step, f"t must be uniformly sampled: a step "
+                     f"differs from the mean {self._step:g} s by {worst:g} s")
+        self._tau = np.concatenate([self._tau, tau])
+        self._truth = [np.concatenate([self._truth[0], f]), np.concatenate([self._truth[1], w])]
+
+    def _trim(self) -> None:
+        """Drop truth no pending block needs (keeps the node at or before each window start)."""
+        if self._tau.size < 2:
+            return
+        need = min(s.next_start_s() for s in self._sensors)
+        keep = max(0, int(np.searchsorted(self._tau, need, side="right")) - 2)
+        if keep:
+            self._tau = self._tau[keep:]
+            self._truth = [a[keep:] for a in self._truth]
+
+
+class _SensorState:
+    """One sensor of an ImuSampler: its block counter, bias random walk and noise sources."""
+
+    def __init__(self, model: ImuModel, sensor: int, rate: float, ss: np.random.SeedSequence):
+        self.model, self.sensor, self.rate, self.ss = model, sensor, float(rate), ss
+        self.spec = model.noise._spec(sensor)
+        self.width = 1.0 / rate if model.anti_alias else 0.0
+        self.block = max(1, int(round(ImuSampler.BLOCK_S * rate)))
+        self.next_block = 0
+        self.turn_on = _rng(ss, _TURN_ON).normal(0.0, self.spec.bias_std, 3)
+        self.walk = np.zeros(3)
+        vib = model.noise.vibration
+        self.vibration = None
+        if sensor == _ACCEL and vib is not None and vib.rms > 0:
+            self.vibration = (vib, _vibration_source(vib, _rng(ss, _VIBRATION)))
+
+    def next_start_s(self) -> float:
+        """Time (s from t[0]) where the next block's first window starts."""
+        return self.next_block * self.block / self.rate - self.width / 2
+
+    def produce(self, tau: np.ndarray, truth: np.ndarray, end: float, final: bool,
+                t0_ns: int) -> ImuStream:
+        """The blocks the truth on tau (s from t[0], ending at ``end``) now completes."""
+        total = math.floor(end * self.rate + 1e-9) + 1 if final else None
+        pieces = []
+        while True:
+            k0 = self.next_block * self.block
+            k1 = k0 + self.block
+            if final:
+                k1 = min(k1, total)
+                if k0 >= total:
+                    break
+            elif (k1 - 1) / self.rate + self.width / 2 > end:
+                break
+            pieces.append(self._block(tau, truth, end, k0, k1, t0_ns))
+            self.next_block += 1
+        if not pieces:
+            empty = np.empty((0, 3))
+            pieces = [(np.empty(0, dtype=np.int64), empty, empty, empty)]
+        arrays = (_readonly(np.concatenate(parts)) for parts in zip(*pieces))
+        return ImuStream(*arrays, rate_hz=self.rate)
+
+    def _block(self, tau, truth, end, k0, k1, t0_ns):
+        """(t_ns, values, bias, clean) of samples k0 .. k1 - 1 (block self.next_block)."""
+        b, m, rate, spec = self.next_block, k1 - k0, self.rate, self.spec
+        t_k = np.arange(k0, k1) / rate
+        half = self.width / 2
+        j0 = max(0, int(np.searchsorted(tau, t_k[0] - half, side="right")) - 1)
+        j1 = min(tau.size - 1, int(np.searchsorted(tau, t_k[-1] + half, side="left")))
+        j1 = max(j1, j0 + 1)
         # Resampling is linear, so rotating its output equals resampling the rotated truth.
-        clean = _resample(tau, truth, t_k, 1.0 / rate if self.anti_alias else 0.0) @ self.axes.T
-        bias = _bias(spec, n, rate, ss)
-        disturbed = clean + bias + _white(spec, n, rate, ss)
-        if sensor == _ACCEL and self.noise.vibration is not None:
-            disturbed += _vibration(self.noise.vibration, n, rate, _rng(ss, _VIBRATION))
+        clean = _resample(tau[j0:j1 + 1], truth[j0:j1 + 1], t_k, self.width, end) @ self.model.axes.T
+        steps = _rng(_child(self.ss, _WALK), b).normal(0.0, spec.random_walk / math.sqrt(rate),
+                                                       (self.block, 3))[:m]
+        if b == 0:
+            steps[0] = 0.0
+        walk = np.cumsum(np.concatenate([self.walk[None], steps]), axis=0)[1:]
+        self.walk = walk[-1].copy()
+        bias = self.turn_on + walk
+        white = _rng(_child(self.ss, _WHITE), b).normal(0.0, spec.density * math.sqrt(rate),
+                                                        (self.block, 3))[:m]
+        disturbed = clean + bias + white
+        if self.vibration is not None:
+            vib, source = self.vibration
+            disturbed[:, list(vib.axes)] += source.at(t_k)
         values = _digitize(disturbed, spec.full_scale, spec.bits)
-        t_ns = t0_ns + _stamp_offsets_ns(n, rate, self.noise.jitter_std_s, _rng(ss, _JITTER))
-        arrays = (_readonly(a) for a in (t_ns, values, bias, clean))
-        return ImuStream(*arrays, rate_hz=float(rate))
+        jitter = _rng(_child(self.ss, _JITTER), b).normal(0.0, self.model.noise.jitter_std_s,
+                                                          self.block)[:m]
+        t_ns = t0_ns + _stamp_offsets_ns(t_k, rate, jitter)
+        return t_ns, values, bias, clean
 
 
 # --- sampling ---------------------------------------------------------------------------
 
 
-def _resample(tau: np.ndarray, y: np.ndarray, t_k: np.ndarray, width: float) -> np.ndarray:
-    """y's linear interpolant averaged over t_k +- width/2 (shrunk to fit in tau), (n, 3)."""
+def _resample(tau: np.ndarray, y: np.ndarray, t_k: np.ndarray, width: float,
+              end: float) -> np.ndarray:
+    """y's linear interpolant averaged over t_k +- width/2 (shrunk to fit in [0, end], the
+    whole truth's span; tau, a stretch of it, covers the windows), (n, 3)."""
     origin = y[0]
     y = y - origin  # keeps the running integral small
     if width == 0.0:
         return _interpolant(tau, y, t_k) + origin
-    half = np.clip(np.minimum(t_k, tau[-1] - t_k), 0.0, width / 2)  # shrunk at the ends
+    half = np.clip(np.minimum(t_k, end - t_k), 0.0, width / 2)  # shrunk at the ends
     running = _running_integral(tau, y)
     integral = _integral(tau, y, running, t_k + half) - _integral(tau, y, running, t_k - half)
     span = 2.0 * half[:, None]
@@ -408,32 +549,12 @@ def _integral(tau: np.ndarray, y: np.ndarray, running: np.ndarray, x: np.ndarray
 # --- noise ------------------------------------------------------------------------------
 
 
-def _bias(spec: _Spec, n: int, rate: float, ss: np.random.SeedSequence) -> np.ndarray:
-    """Turn-on bias plus random walk (a cumsum of N(0, K^2 / rate) steps from b_on), (n, 3)."""
-    turn_on = _rng(ss, _TURN_ON).normal(0.0, spec.bias_std, 3)
-    steps = _rng(ss, _WALK).normal(0.0, spec.random_walk / math.sqrt(rate), (n, 3))
-    steps[0] = 0.0
-    return turn_on + np.cumsum(steps, axis=0)
+def _vibration_source(vib: Vibration, rng: np.random.Generator):
+    """The vibration's BandNoise: one channel per selected axis, flat over its band."""
+    from .bandnoise import BandNoise
 
-
-def _white(spec: _Spec, n: int, rate: float, ss: np.random.SeedSequence) -> np.ndarray:
-    """White noise of density N sampled at rate: std N * sqrt(rate), (n, 3)."""
-    return _rng(ss, _WHITE).normal(0.0, spec.density * math.sqrt(rate), (n, 3))
-
-
-def _vibration(vib: Vibration, n: int, rate: float, rng: np.random.Generator) -> np.ndarray:
-    """Gaussian noise band-passed to the vibration band by FFT, RMS scaled exactly, (n, 3)."""
-    out = np.zeros((n, 3))
-    if vib.rms == 0.0:
-        return out
-    freqs = np.fft.rfftfreq(n, 1.0 / rate)
-    band = np.abs(freqs - vib.centre_hz) <= vib.bandwidth_hz / 2
-    band[np.argmin(np.abs(freqs - vib.centre_hz))] = True
-    spectrum = np.fft.rfft(rng.standard_normal((n, len(vib.axes))), axis=0) * band[:, None]
-    x = np.fft.irfft(spectrum, n=n, axis=0)
-    rms = np.sqrt(np.mean(x * x, axis=0))
-    out[:, list(vib.axes)] = x * np.divide(vib.rms, rms, out=np.zeros_like(rms), where=rms > 0)
-    return out
+    low = max(0.0, vib.centre_hz - vib.bandwidth_hz / 2)
+    return BandNoise.draw([vib.rms] * len(vib.axes), low, vib.top_hz, rng)
 
 
 def _digitize(x: np.ndarray, full_scale: float, bits: int | None) -> np.ndarray:
@@ -445,13 +566,10 @@ def _digitize(x: np.ndarray, full_scale: float, bits: int | None) -> np.ndarray:
     return codes * step
 
 
-def _stamp_offsets_ns(
-    n: int, rate: float, jitter_std: float, rng: np.random.Generator
-) -> np.ndarray:
-    """k / rate plus jitter clipped to a quarter period, int64 ns from t[0], (n,)."""
+def _stamp_offsets_ns(t_k: np.ndarray, rate: float, jitter: np.ndarray) -> np.ndarray:
+    """Sample instants t_k (s) plus jitter clipped to a quarter period, int64 ns from t[0]."""
     limit = _JITTER_CLIP / rate
-    jitter = np.clip(rng.normal(0.0, jitter_std, n), -limit, limit)
-    return np.rint((np.arange(n) / rate + jitter) * 1e9).astype(np.int64)
+    return np.rint((t_k + np.clip(jitter, -limit, limit)) * 1e9).astype(np.int64)
 
 
 def _effective_density(density: float, step: float | None, rate_hz: float) -> float:

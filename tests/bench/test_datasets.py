@@ -99,7 +99,10 @@ def test_killed_run_resumes_and_never_looks_complete(dataset, tmp_path, monkeypa
     monkeypatch.setattr(datasets, "_write_frame", dying)
     with pytest.raises(KeyboardInterrupt):
         generate(CFG, out, progress=False)
-    assert not out.exists() and out.with_name("killed.partial").exists()
+    partial = out.with_name("killed.partial")
+    assert not out.exists() and partial.exists()
+    assert not list(partial.rglob("data.csv"))  # the streamed CSVs appear only when complete
+    (partial / "mav0" / "imu0" / ".data.csv.x1.tmp").write_text("what a SIGKILL leaves\n")
     monkeypatch.setattr(datasets, "_write_frame", real)
     generate(CFG, out, progress=False)
     assert verify(out) == []
@@ -115,3 +118,52 @@ def test_a_partial_build_of_another_config_is_not_resumed(tmp_path):
     with pytest.raises(DatasetError, match="another config"):
         datasets._claim(partial, replace(CFG, seed=CFG.seed + 1))
     datasets._claim(partial, CFG)  # the same config resumes
+
+
+def test_streamed_imu_files_equal_the_whole_run_written_at_once(dataset, tmp_path, monkeypatch):
+    """Pieces of 0.15 s (four of them, and IMU blocks shorter than a piece) give the same
+    CSV bytes as one simulated run written whole, and the same frames' poses."""
+    from simbench.bench.simulate import simulate, write_euroc_imu
+    from simbench.scenes import InitialPose
+    from simbench.scenes.imu import ImuSampler
+    from simbench.scenes.presets import get_preset
+
+    monkeypatch.setattr(datasets, "CHUNK_S", 0.15)
+    monkeypatch.setattr(ImuSampler, "BLOCK_S", 0.1)
+    streamed = generate(CFG, tmp_path / "streamed", progress=False)
+    preset = get_preset(CFG.preset)
+    run = simulate(preset, CFG.duration_s, CFG.seed, initial=InitialPose(x_m=-preset.mount.x_m))
+    write_euroc_imu(tmp_path / "whole", run)
+    for rel in ("imu0/data.csv", "imu0_clean/data.csv", "state_groundtruth_estimate0/data.csv"):
+        assert (streamed / "mav0" / rel).read_bytes() == (tmp_path / "whole" / "mav0" / rel).read_bytes(), rel
+    # Frame images depend on the pose only, so they match the one-piece dataset's.
+    a = json.loads((dataset / "manifest.json").read_text())["files"]
+    b = json.loads((streamed / "manifest.json").read_text())["files"]
+    assert {k: v for k, v in a.items() if "cam0/data/" in k} == {k: v for k, v in b.items() if "cam0/data/" in k}
+
+
+def test_generation_memory_does_not_grow_with_the_duration():
+    """Peak traced allocations of the simulation and CSV streaming (no rendering) for 20 s
+    and 60 s of data: flat (the 10 s pieces are the working set), unlike holding the run."""
+    import tracemalloc
+
+    from simbench.bench.euroc_imu import EurocImuWriter
+    from simbench.bench.simulate import SimStream
+    from simbench.scenes.presets import get_preset
+
+    def peak(duration_s, root):
+        tracemalloc.start()
+        sim = SimStream(get_preset("harbor"), duration_s, 0, chunk_s=5.0)
+        with EurocImuWriter(root, sim.axes) as writer:
+            for piece in sim:
+                writer.add(piece.trajectory, piece.streams)
+            writer.close()
+        _, top = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        return top
+
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        short, long = peak(20.0, f"{tmp}/a"), peak(60.0, f"{tmp}/b")
+    assert long < 1.15 * short, (short, long)

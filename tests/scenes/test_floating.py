@@ -300,3 +300,18 @@ def test_template_xml_holds_the_default_hull_and_mount():
     template, built = mujoco.MjModel.from_xml_path(str(XML_PATH)), build_model()
     for name in ("body_mass", "body_inertia", "body_ipos", "geom_size", "geom_pos", "site_pos", "site_quat"):
         assert np.allclose(getattr(template, name), getattr(built, name), atol=1e-5), name
+
+
+def test_run_in_chunks_joins_to_the_whole_run_bit_for_bit():
+    from simbench.scenes.disturbance import Gusts, HeadingHold
+
+    def hull():
+        return FloatingHull(wave_field=Spectrum.jonswap(0.05, 1.5), seed=3,
+                            disturbance=Gusts(0.5, 1.0), heading_hold=HeadingHold())
+    whole = hull().run(2.0, record_hz=500.0)
+    pieces = list(hull().run_chunks(2.0, record_hz=500.0, chunk_s=0.3))
+    assert [p.t.size for p in pieces] == [150] * 6 + [101]
+    for name in whole.__dataclass_fields__:
+        np.testing.assert_array_equal(np.concatenate([getattr(p, name) for p in pieces]),
+                                      getattr(whole, name), err_msg=name)
+    assert mujoco.get_mjcb_passive() is None

@@ -258,7 +258,8 @@ def test_vibration_adds_power_at_its_centre_frequency():
     centre = np.argmin(np.abs(freqs - VIB.centre_hz))
     assert power[centre] > 50 * quiet[centre]
     added = shaken.values - base.values
-    assert np.sqrt(np.mean(added[:, 2] ** 2)) == pytest.approx(VIB.rms, rel=1e-9)
+    # A random-phase sum of 64 sinusoids: its RMS over 2 minutes is the set one within a few %.
+    assert np.sqrt(np.mean(added[:, 2] ** 2)) == pytest.approx(VIB.rms, rel=0.05)
     np.testing.assert_array_equal(added[:, :2], 0.0)  # only the selected axis
 
 
@@ -273,11 +274,20 @@ def test_toggling_vibration_leaves_the_other_draws_alone():
     shaken = ImuModel(replace(WHITE_ONLY, vibration=VIB)).sample(*rest(60.0), seed=8)
     np.testing.assert_array_equal(shaken.gyro.values, base.gyro.values)
     np.testing.assert_array_equal(shaken.accel.t_ns, base.accel.t_ns)
-    # The difference is the vibration alone: no power outside its band, so no new white noise.
-    spectrum = np.abs(np.fft.rfft(shaken.accel.values[:, 2] - base.accel.values[:, 2])) ** 2
+    # The difference is the vibration alone: no power outside its band (beyond the Hann
+    # window's leakage, a few bins), so no new white noise.
+    diff = shaken.accel.values[:, 2] - base.accel.values[:, 2]
+    spectrum = np.abs(np.fft.rfft(diff * np.hanning(diff.size))) ** 2
     freqs = np.fft.rfftfreq(base.accel.t_ns.size, 1 / 250.0)
-    outside = np.abs(freqs - VIB.centre_hz) > VIB.bandwidth_hz / 2
-    assert spectrum[outside].sum() < 1e-12 * spectrum.sum()
+    outside = np.abs(freqs - VIB.centre_hz) > VIB.bandwidth_hz / 2 + 0.1
+    assert spectrum[outside].sum() < 1e-6 * spectrum.sum()
+
+
+def test_vibration_is_continuous_and_a_longer_stream_extends_a_shorter_one():
+    model = ImuModel(replace(WHITE_ONLY, vibration=VIB))
+    short, long = (model.sample(*rest(s), seed=3).accel.values for s in (20.0, 45.0))
+    # Beyond the last sample (whose anti-aliasing window shrinks at the end) they agree.
+    np.testing.assert_array_equal(short[:-1], long[: short.shape[0] - 1])
 
 
 def test_vibration_above_the_accel_nyquist_is_rejected():
@@ -434,3 +444,49 @@ def test_bad_seeds_and_yaml_rates_are_rejected():
         ImuModel().sample(*rest(1.0), seed=1.5)
     with pytest.raises(ValueError, match="rate_hz"):
         ImuNoise().sensor_yaml_fields(0.0)
+
+
+# --- streaming --------------------------------------------------------------------------
+
+
+def _moving(seconds):
+    """A rocking, heaving truth at 1 kHz (site frame)."""
+    t = np.arange(round(seconds * PHYSICS_HZ) + 1) / PHYSICS_HZ
+    f = np.column_stack([0.3 * np.sin(2.1 * t), 0.2 * np.cos(1.3 * t), G + np.sin(3.7 * t)])
+    w = np.column_stack([0.1 * np.sin(1.7 * t), 0.05 * np.sin(0.9 * t), 0.01 * np.cos(t)])
+    return t, f, w
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.lists(st.integers(1, 9000), min_size=1, max_size=6), st.booleans())
+def test_streaming_in_any_pieces_is_the_whole_stream_bit_for_bit(cuts, anti_alias):
+    t, f, w = _moving(21.0)
+    model = ImuModel(replace(ImuNoise(), vibration=VIB), anti_alias=anti_alias)
+    whole = model.sample(t, f, w, seed=11)
+    sampler, pieces = model.sampler(11), []
+    edges = sorted({min(c * 3, t.size - 1) for c in cuts} | {0, t.size})
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        pieces.append(sampler.feed(t[lo:hi], f[lo:hi], w[lo:hi], final=hi == t.size))
+    joined = imu.ImuStreams.join(pieces)
+    for sensor in ("accel", "gyro"):
+        for name in ("t_ns", "values", "bias", "clean"):
+            np.testing.assert_array_equal(getattr(getattr(joined, sensor), name),
+                                          getattr(getattr(whole, sensor), name))
+
+
+def test_streaming_yields_blocks_as_the_truth_covers_them_and_holds_little():
+    t, f, w = _moving(30.0)
+    sampler = ImuModel().sampler(0)
+    first = sampler.feed(t[:8500], f[:8500], w[:8500])  # 8.5 s: one 8 s block per sensor
+    assert first.accel.t_ns.size == 2000 and first.gyro.t_ns.size == 3200
+    assert sampler._tau.size < 1000  # the truth before the next block's window is dropped
+    with pytest.raises(ValueError, match="uniformly"):
+        sampler.feed(t[8600:9000], f[8600:9000], w[8600:9000])  # a gap
+
+
+def test_feeding_after_the_final_piece_is_refused():
+    t, f, w = rest(1.0)
+    sampler = ImuModel().sampler(0)
+    sampler.feed(t, f, w, final=True)
+    with pytest.raises(ValueError, match="final"):
+        sampler.feed(t, f, w)
