@@ -220,6 +220,7 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
     sim = SimStream(preset, cfg.duration_s, cfg.seed, initial=InitialPose(x_m=-preset.mount.x_m),
                     chunk_s=CHUNK_S)
     pieces = iter(sim)
+    clock.simulation_s += time.perf_counter() - t0  # the wave field and the hull model
     with EurocImuWriter(partial, sim.axes, kalibr=True) as writer:
         while True:
             t0 = time.perf_counter()

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from simbench.scenes.floating import quat_to_matrix
-from simbench.scenes.imu import EUROC_IMU_HEADER, ImuStream, ImuStreams
+from simbench.scenes.imu import EUROC_IMU_HEADER, ImuStream, ImuStreams, interp_rows
 
 from .io import AtomicFile
 
@@ -65,13 +65,6 @@ def ground_truth(t_s: np.ndarray, traj: dict, accel: dict, gyro: dict, axes: np.
             "b_a": _interp(t_s, accel["t_ns"] * 1e-9, accel["bias"])}
 
 
-def _gyro_on(stamps_ns: np.ndarray, gyro: dict, key: str) -> np.ndarray:
-    """Gyro column ``key`` linearly interpolated onto stamps (ns), ends held."""
-    origin = gyro["t_ns"][0]
-    return _interp((stamps_ns - origin).astype(float), (gyro["t_ns"] - origin).astype(float),
-                   gyro[key])
-
-
 class EurocImuWriter:
     """Streams the IMU and ground-truth CSVs into ``root`` (see the module docstring).
 
@@ -99,7 +92,6 @@ class EurocImuWriter:
         self._rate = 0.0
         self._next = 0  # index of the next accelerometer row
         self._hold = 0  # accelerometer samples at the buffer's front already written
-        self.rows_written = 0
 
     def add(self, trajectory, streams: ImuStreams) -> None:
         """The next piece of the run: its trajectory samples and the IMU samples completed."""
@@ -144,7 +136,7 @@ class EurocImuWriter:
             return
         stamps, t_s = acc["t_ns"][:n], instants[:n]
         for name, key in (("imu0", "values"), ("imu0_clean", "clean")):
-            text = rows(BASE_NS + stamps, _gyro_on(stamps, gyr, key), acc[key][:n])
+            text = rows(BASE_NS + stamps, interp_rows(stamps, gyr["t_ns"], gyr[key]), acc[key][:n])
             self._files[name].write(text)
             if name == "imu0" and "kalibr" in self._files:
                 self._files["kalibr"].write(text)
@@ -152,7 +144,6 @@ class EurocImuWriter:
         self._files["gt"].write(rows(BASE_NS + np.round(t_s * 1e9).astype(np.int64), gt["p"],
                                      gt["q"], gt["v"], gt["b_w"], gt["b_a"]))
         self._next += n
-        self.rows_written += n
         self._trim(hold + n)
 
     def _trim(self, written: int) -> None:

@@ -294,7 +294,7 @@ class ImuStreams:
         on_accel = rate_hz == self.accel.rate_hz
         base, other = (self.accel, self.gyro) if on_accel else (self.gyro, self.accel)
         pick = (lambda s: s.clean) if clean else (lambda s: s.values)
-        moved = _interp_rows(base.t_ns, other.t_ns, pick(other))
+        moved = interp_rows(base.t_ns, other.t_ns, pick(other))
         accel, gyro = (pick(base), moved) if on_accel else (moved, pick(base))
         return ImuTable(base.t_ns, _readonly(gyro), _readonly(accel), float(base.rate_hz))
 
@@ -583,7 +583,7 @@ def _step(full_scale: float, bits: int | None) -> float | None:
     return None if bits is None else 2.0 * full_scale / 2**bits
 
 
-def _interp_rows(x_ns: np.ndarray, xp_ns: np.ndarray, fp: np.ndarray) -> np.ndarray:
+def interp_rows(x_ns: np.ndarray, xp_ns: np.ndarray, fp: np.ndarray) -> np.ndarray:
     """fp (rows at xp_ns) linearly interpolated to x_ns per column, ends held, (len(x), 3)."""
     origin = xp_ns[0]
     x, xp = (x_ns - origin).astype(float), (xp_ns - origin).astype(float)
