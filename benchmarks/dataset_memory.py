@@ -25,7 +25,7 @@ from _common import machine  # noqa: E402
 
 GENERATE = """
 import json, resource, sys
-from simbench.bench.datasets import GenerateConfig, GenerationTimes, generate
+from simbench.bench.datasets.writer import GenerateConfig, GenerationTimes, generate
 cfg = GenerateConfig(preset="harbor", duration_s={d}, fps={fps}, resolution=({w}, {h}), spp={spp})
 times = GenerationTimes()
 generate(cfg, sys.argv[1], progress=False, times=times)
@@ -36,7 +36,7 @@ print(json.dumps({{"peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 
 WHOLE = """
 import json, resource, sys
-from simbench.bench.simulate import simulate, write_euroc_imu
+from simbench.bench.motion.simulate import simulate, write_euroc_imu
 from simbench.scenes.presets import get_preset
 write_euroc_imu(sys.argv[1], simulate(get_preset("harbor"), {d}, 0))
 print(json.dumps({{"peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}}))
@@ -44,8 +44,8 @@ print(json.dumps({{"peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 
 STREAM = """
 import json, resource, sys
-from simbench.bench.euroc_imu import EurocImuWriter
-from simbench.bench.simulate import SimStream
+from simbench.bench.datasets.euroc_imu import EurocImuWriter
+from simbench.bench.motion.simulate import SimStream
 from simbench.scenes.presets import get_preset
 sim = SimStream(get_preset("harbor"), {d}, 0)
 with EurocImuWriter(sys.argv[1], sim.axes) as w:

@@ -45,7 +45,7 @@ def _need(extra: str):
 @_need("bench")
 def cmd_replicate(args) -> int:
     from simbench.bench.config import PaperReplication
-    from simbench.bench.replication_report import run_replication
+    from simbench.bench.experiments.paper_replication import run_replication
 
     out = _writable_dir(args.out)
     summary = run_replication(PaperReplication(), out)
@@ -68,7 +68,7 @@ def _print_replication(summary: dict, out: Path) -> None:
 @_need("bench")
 def cmd_run(args) -> int:
     from simbench.bench.config import load_experiment
-    from simbench.bench.experiments import run_experiment
+    from simbench.bench.runner import run_experiment
 
     cfg = load_experiment(args.experiment)
     out = _writable_dir(args.out)
@@ -91,7 +91,7 @@ def cmd_config_show(args) -> int:
 
 @_need("sim")
 def cmd_simulate(args) -> int:
-    from simbench.bench.simulate import run_simulation
+    from simbench.bench.motion.simulate import run_simulation
     from simbench.scenes.presets import get_preset
 
     preset = get_preset(args.preset)
@@ -111,7 +111,7 @@ def cmd_simulate(args) -> int:
 
 @_need("render")
 def cmd_generate(args) -> int:
-    from simbench.bench.datasets import (DatasetError, GenerateConfig, GenerationTimes,
+    from simbench.bench.datasets.writer import (DatasetError, GenerateConfig, GenerationTimes,
                                          clean_partial, generate)
     from simbench.scenes.presets import get_preset
 
@@ -140,10 +140,10 @@ def cmd_generate(args) -> int:
 def cmd_regress(args) -> int:
     import tempfile
 
-    from simbench.bench import regress
+    from simbench.bench.sweep import regress
     from simbench.bench.config import load_experiment
-    from simbench.bench.experiments import run_experiment
-    from simbench.bench.io import write_json
+    from simbench.bench.runner import run_experiment
+    from simbench.io import write_json
 
     cfg = load_experiment(args.experiment)
     baseline = Path(args.baseline)
@@ -168,7 +168,7 @@ def cmd_regress(args) -> int:
 def cmd_demo(args) -> int:
     import time
 
-    from simbench.bench.demo import run_demo
+    from simbench.bench.experiments.demo import run_demo
 
     out = _writable_dir(args.out)
     start = time.perf_counter()
@@ -182,7 +182,7 @@ def cmd_demo(args) -> int:
 
 
 def cmd_verify(args) -> int:
-    from simbench.bench.dataset_reader import verify
+    from simbench.bench.datasets.reader import verify
 
     problems = verify(args.dataset)
     for p in problems:

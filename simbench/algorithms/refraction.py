@@ -45,7 +45,7 @@ def rectify_depth(x, y, z_apparent, h, beta=0.0, n_water=PAPER_N_WATER):
     limit is n z') and at grazing incidence. Eq. 10 is the same with r -> r - h sin(beta),
     H -> h cos(beta) + z' (the incidence angle taken from those rotated lengths; this reading
     reproduces the paper's Table IV, but only with beta's sign flipped: see
-    ``simbench.bench.replication``). NaN stays NaN; points at or above the surface
+    ``simbench.bench.experiments.replication``). NaN stays NaN; points at or above the surface
     (z' <= 0) are not seen through water and are returned unchanged.
     """
     _check_h_n(h, n_water)

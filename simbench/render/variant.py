@@ -93,7 +93,7 @@ def probe(variant: str, libllvm: str = "", timeout_s: float = 180.0) -> bool:
     except subprocess.TimeoutExpired:
         ok = False
     known[key] = ok
-    from simbench.bench.io import write_json
+    from simbench.io import write_json
 
     write_json(cache, known)
     return ok

@@ -7,9 +7,9 @@ import shutil
 import numpy as np
 import pytest
 
-from simbench.bench import datasets
-from simbench.bench.dataset_reader import HEADERS, open_dataset, verify
-from simbench.bench.datasets import DatasetError, GenerateConfig, generate
+from simbench.bench.datasets import writer as datasets
+from simbench.bench.datasets.reader import HEADERS, open_dataset, verify
+from simbench.bench.datasets.writer import DatasetError, GenerateConfig, generate
 
 from ..render.conftest import need_mitsuba
 
@@ -123,7 +123,7 @@ def test_a_partial_build_of_another_config_is_not_resumed(tmp_path):
 def test_streamed_imu_files_equal_the_whole_run_written_at_once(dataset, tmp_path, monkeypatch):
     """Pieces of 0.15 s (four of them, and IMU blocks shorter than a piece) give the same
     CSV bytes as one simulated run written whole, and the same frames' poses."""
-    from simbench.bench.simulate import simulate, write_euroc_imu
+    from simbench.bench.motion.simulate import simulate, write_euroc_imu
     from simbench.scenes import InitialPose
     from simbench.scenes.imu import ImuSampler
     from simbench.scenes.presets import get_preset
@@ -147,8 +147,8 @@ def test_generation_memory_does_not_grow_with_the_duration():
     and 60 s of data: flat (the 10 s pieces are the working set), unlike holding the run."""
     import tracemalloc
 
-    from simbench.bench.euroc_imu import EurocImuWriter
-    from simbench.bench.simulate import SimStream
+    from simbench.bench.datasets.euroc_imu import EurocImuWriter
+    from simbench.bench.motion.simulate import SimStream
     from simbench.scenes.presets import get_preset
 
     def peak(duration_s, root):

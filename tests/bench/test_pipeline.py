@@ -21,7 +21,7 @@ def bench_frame():
 
 
 def test_exact_beats_eq5_beats_raw_on_benchmark_tops(bench_frame):
-    from simbench.bench.pipeline import process
+    from simbench.bench.chain.pipeline import process
 
     rig, lay, fr = bench_frame
     c = process(fr.left, fr.right, rig, 1.333, exact_mask=fr.truth.object_ids > 0)
@@ -36,8 +36,8 @@ def test_exact_beats_eq5_beats_raw_on_benchmark_tops(bench_frame):
 
 
 def test_score_frame_reports_every_class(bench_frame):
-    from simbench.bench.pipeline import process
-    from simbench.bench.scoring import score_frame
+    from simbench.bench.chain.pipeline import process
+    from simbench.bench.chain.scoring import score_frame
 
     rig, lay, fr = bench_frame
     c = process(fr.left, fr.right, rig, 1.333, exact_mask=fr.truth.object_ids > 0)
@@ -50,7 +50,7 @@ def test_score_frame_reports_every_class(bench_frame):
 
 def test_table2_sim_small(tmp_path):
     need_mitsuba()
-    from simbench.bench.table2_sim import Table2Setup, measure, write_table2_sim
+    from simbench.bench.experiments.table2_sim import Table2Setup, measure, write_table2_sim
 
     setup = Table2Setup(depths=(0.14, 0.2), ranges=(0.5, 0.6), bearings=(-0.2, 0.2), hs=0.0,
                         times=(0.0,), resolution=(424, 240), pitch=np.radians(25))

@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from simbench.bench import regress
+from simbench.bench.sweep import regress
 from simbench.bench.config import parse_experiment
-from simbench.bench.experiments import run_experiment
+from simbench.bench.runner import run_experiment
 
 from ..render.conftest import need_mitsuba
 
@@ -34,7 +34,7 @@ def test_regress_catches_a_dropped_refraction_correction(tmp_path, monkeypatch):
     baseline = _metrics(tmp_path, "base")
     again = _metrics(tmp_path, "again")
     assert not regress.failed(regress.compare(baseline, again))  # deterministic: no change
-    from simbench.bench import pipeline
+    from simbench.bench.chain import pipeline
 
     monkeypatch.setattr(pipeline, "rectify_depth", lambda x, y, z, h, beta=0.0, n_water=1.33: np.asarray(z))
     broken = _metrics(tmp_path, "broken")

@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from simbench.bench import paper_data as pd
-from simbench.bench import replication as rp
+from simbench.bench.experiments import paper_data as pd
+from simbench.bench.experiments import replication as rp
 from simbench.bench.config import PaperReplication
-from simbench.bench.replication_report import run_replication
+from simbench.bench.experiments.paper_replication import run_replication
 
 
 def test_table2_recomputed_matches_published_columns():

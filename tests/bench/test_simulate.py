@@ -5,9 +5,9 @@ import csv
 import numpy as np
 import pytest
 
-from simbench.bench.heave_score import series
-from simbench.bench.simulate import GT_HEADER, simulate, write_euroc_imu
-from simbench.bench.table3 import table3
+from simbench.bench.motion.heave_score import series
+from simbench.bench.motion.simulate import GT_HEADER, simulate, write_euroc_imu
+from simbench.bench.motion.table3 import table3
 from simbench.errors import ConfigError
 from simbench.scenes.imu import EUROC_IMU_HEADER
 from simbench.scenes.presets import PRESETS, get_preset
@@ -56,7 +56,7 @@ def test_euroc_files_parse_with_the_exact_headers(tmp_path, harbor_run):
 def test_ground_truth_gravity_matches_the_clean_accelerometer(harbor_run):
     """Rotating W's specific force of a resting IMU (0, 0, +g) by the GT quaternion gives the
     clean accelerometer's mean reading."""
-    from simbench.bench.simulate import ground_truth
+    from simbench.bench.motion.simulate import ground_truth
     from simbench.scenes.floating import quat_to_matrix
 
     t = harbor_run.trajectory.t[0] + np.arange(len(harbor_run.streams.accel.t_ns)) / 250.0

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from simbench.bench.sweep import COMPLETE, Case, CaseResult, case_hash, run_cases, summarize
+from simbench.bench.sweep.cases import COMPLETE, Case, CaseResult, case_hash, run_cases, summarize
 from simbench.errors import ConfigError
 
 SQUARE = "tests.bench.sweep_tasks:square"

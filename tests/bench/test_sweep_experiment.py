@@ -4,7 +4,7 @@ and the end-to-end demo."""
 import json
 
 from simbench.bench.config import parse_experiment
-from simbench.bench.experiments import run_experiment
+from simbench.bench.runner import run_experiment
 
 from ..render.conftest import need_mitsuba
 
@@ -30,7 +30,7 @@ def test_sweep_is_identical_for_any_worker_count_and_resumes(tmp_path):
 
 def test_demo_end_to_end(tmp_path):
     need_mitsuba()
-    from simbench.bench.demo import run_demo
+    from simbench.bench.experiments.demo import run_demo
 
     metrics = run_demo(tmp_path, resolution=(424, 240))
     assert len(metrics["frames"]) == 3

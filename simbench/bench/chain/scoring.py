@@ -11,7 +11,7 @@ import numpy as np
 from simbench.algorithms.camera import StereoRig, to_paper_frame
 from simbench.scenes.layout import Layout
 
-from .pipeline import Corrected, error_stats
+from simbench.bench.chain.pipeline import Corrected, error_stats
 
 
 def class_map(object_ids: np.ndarray, underwater: np.ndarray, layout: Layout) -> np.ndarray:

@@ -21,10 +21,10 @@ import numpy as np
 from simbench.algorithms.camera import StereoRig
 from simbench.algorithms.risk import SafetyLevel, assess
 
-from .fig11 import PAPER_SCAN, expected, score_scans
-from .pipeline import error_stats, process, scans_for
+from simbench.bench.chain.scans import PAPER_SCAN, expected, score_scans
+from simbench.bench.chain.pipeline import error_stats, process, scans_for
 
-TASK = "simbench.bench.height_pitch:run_case"
+TASK = "simbench.bench.experiments.height_pitch:run_case"
 METHODS = ("raw", "eq5", "exact")
 RISK = dict(heave_range=PAPER_SCAN.heave_range, draft_change=PAPER_SCAN.draft_change,
             draft=PAPER_SCAN.draft, safety_coefficient=PAPER_SCAN.safety_coefficient)

@@ -19,7 +19,7 @@ from simbench.render.parts import TRUTH_GRID_M, truth_surface
 from simbench.scenes.layout import benchmark_layout
 from simbench.wave import Spectrum, WaveField
 
-from .pipeline import process
+from simbench.bench.chain.pipeline import process
 
 
 @dataclass(frozen=True)
@@ -103,9 +103,9 @@ def measure(s: Table2Setup = Table2Setup()) -> Table2Samples:
 
 def write_table2_sim(out_dir, samples: Table2Samples, setup: Table2Setup) -> dict:
     """tables/table2_sim.{csv,md}, figures/table2_sim.png; returns the summary numbers."""
-    from . import paper_data as pd
-    from .io import save_figure, write_table
-    from .replication import mean_std_ratio
+    from simbench.bench.experiments import paper_data as pd
+    from simbench.io import save_figure, write_table
+    from simbench.bench.experiments.replication import mean_std_ratio
 
     truth_cm = samples.depths * 100
     cols = {name: mean_std_ratio(getattr(samples, name) * 100, truth_cm)

@@ -11,18 +11,18 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import Fig11Scans, PaperReplication, Table2Sim, dump_toml, load_experiment
-from .io import write_json, write_report
+from simbench.bench.config import Fig11Scans, PaperReplication, Table2Sim, dump_toml, load_experiment
+from simbench.io import write_json, write_report
 
 
 def _replication(cfg: PaperReplication, out: Path) -> dict:
-    from .replication_report import run_replication
+    from simbench.bench.experiments.paper_replication import run_replication
 
     return run_replication(cfg, out)
 
 
 def _setup(cfg: Table2Sim):
-    from .table2_sim import Table2Setup
+    from simbench.bench.experiments.table2_sim import Table2Setup
 
     return Table2Setup(
         depths=tuple(d / 100 for d in cfg.depths_cm), ranges=tuple(r / 100 for r in cfg.ranges_cm),
@@ -33,7 +33,7 @@ def _setup(cfg: Table2Sim):
 
 
 def _table2(cfg: Table2Sim, out: Path) -> dict:
-    from .table2_sim import measure, write_table2_sim
+    from simbench.bench.experiments.table2_sim import measure, write_table2_sim
 
     setup = _setup(cfg)
     samples = measure(setup)
@@ -42,7 +42,7 @@ def _table2(cfg: Table2Sim, out: Path) -> dict:
 
 
 def _fig11(cfg: Fig11Scans, out: Path) -> dict:
-    from .fig11_run import run_fig11
+    from simbench.bench.experiments.fig11_scans import run_fig11
 
     return run_fig11(cfg, out)
 
@@ -50,7 +50,7 @@ def _fig11(cfg: Fig11Scans, out: Path) -> dict:
 def _dataset(cfg, out: Path) -> dict:
     from dataclasses import asdict
 
-    from .datasets import GenerateConfig, GenerationTimes, generate
+    from simbench.bench.datasets.writer import GenerateConfig, GenerationTimes, generate
 
     gen = GenerateConfig(preset=cfg.preset, duration_s=cfg.duration_s, fps=cfg.fps, seed=cfg.seed,
                          layout=cfg.layout, resolution=tuple(cfg.resolution), spp=cfg.spp)
@@ -60,7 +60,7 @@ def _dataset(cfg, out: Path) -> dict:
 
 
 def _sweep(cfg, out: Path, workers=None, scheduler=None) -> dict:
-    from .height_pitch_report import run_sweep
+    from simbench.bench.experiments.sweep_height_pitch import run_sweep
 
     return run_sweep(cfg, out, workers, scheduler)
 
@@ -68,13 +68,13 @@ def _sweep(cfg, out: Path, workers=None, scheduler=None) -> dict:
 def _table3(cfg, out: Path) -> dict:
     from simbench.scenes.presets import get_preset
 
-    from .simulate import run_simulation
+    from simbench.bench.motion.simulate import run_simulation
 
     return {p: run_simulation(get_preset(p), cfg.duration_s, out / p, cfg.seed) for p in cfg.presets}
 
 
 def _table4(cfg, out: Path) -> dict:
-    from .table4_sim import measure, write_table4_sim
+    from simbench.bench.experiments.table4_sim import measure, write_table4_sim
 
     setup = _setup(cfg)
     return write_table4_sim(out, measure(setup), setup)

@@ -13,11 +13,11 @@ from simbench.render.parts import TRUTH_GRID_M, truth_surface
 from simbench.scenes.layout import fig11_layout
 from simbench.wave import Spectrum, WaveField
 
-from . import fig11
-from .io import write_table
-from .pipeline import process, scans_for
-from .scoring import score_frame
-from .simulate import simulate
+from simbench.bench.chain import scans as fig11
+from simbench.io import write_table
+from simbench.bench.chain.pipeline import process, scans_for
+from simbench.bench.chain.scoring import score_frame
+from simbench.bench.motion.simulate import simulate
 
 
 def _params(cfg) -> ScanParams:

@@ -20,11 +20,11 @@ from simbench.algorithms.heave import estimate
 from simbench.scenes import Hull, InitialPose
 from simbench.scenes.presets import get_preset
 
-from . import fig11
-from .height_pitch import confusion
-from .io import write_json, write_report, write_table
-from .pipeline import process, scans_for
-from .simulate import simulate
+from simbench.bench.chain import scans as fig11
+from simbench.bench.experiments.height_pitch import confusion
+from simbench.io import write_json, write_report, write_table
+from simbench.bench.chain.pipeline import process, scans_for
+from simbench.bench.motion.simulate import simulate
 
 FRAME_TIMES_S = (4.0, 6.0, 8.0)
 WINDOW_S = 2.0

@@ -35,7 +35,7 @@ from tqdm import tqdm
 
 from simbench.errors import ConfigError
 
-from .io import atomic_write_text, write_json
+from simbench.io import atomic_write_text, write_json
 
 COMPLETE = "COMPLETE"
 CONFIG = "config.json"

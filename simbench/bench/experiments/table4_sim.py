@@ -20,7 +20,7 @@ from scipy import ndimage
 from simbench.algorithms.camera import StereoRig, look_rotation, to_paper_frame
 from simbench.algorithms.refraction import rectify_depth
 
-from .table2_sim import Table2Setup
+from simbench.bench.experiments.table2_sim import Table2Setup
 
 BOW_M = 0.41
 METHODS = ("raw", "eq10", "eq5_pose", "exact")
@@ -39,7 +39,7 @@ def measure(setup: Table2Setup, betas_deg=(-5.0, 0.0, 5.0)) -> dict:
     from simbench.render import render_stereo, scene_parts
     from simbench.scenes.layout import benchmark_layout
 
-    from .pipeline import process
+    from simbench.bench.chain.pipeline import process
 
     layout = benchmark_layout(setup.depths, setup.ranges, setup.bearings, seed=setup.seed,
                               seabed_depth=setup.seabed_depth, top_size=setup.top_size)
@@ -69,8 +69,8 @@ def measure(setup: Table2Setup, betas_deg=(-5.0, 0.0, 5.0)) -> dict:
 def write_table4_sim(out_dir: Path, samples: dict, setup: Table2Setup) -> dict:
     """tables/table4_sim.{csv,md}: per benchmark and beta, each method's depth (cm), its error
     ratio and the change against beta = 0 (the paper's 'mean error')."""
-    from . import paper_data as pd
-    from .io import write_table
+    from simbench.bench.experiments import paper_data as pd
+    from simbench.io import write_table
 
     header = ["Benchmark (cm)", "beta (deg)"]
     for m in METHODS:

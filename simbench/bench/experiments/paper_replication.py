@@ -6,11 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import paper_data as pd
-from . import replication as rp
-from .config import PaperReplication, dump_toml
-from .eq5_error import ErrorGrid, breakdown_rows, error_grid
-from .io import atomic_write_text, save_figure, write_json, write_table
+from simbench.bench.experiments import paper_data as pd
+from simbench.bench.experiments import replication as rp
+from simbench.bench.config import PaperReplication, dump_toml
+from simbench.bench.experiments.eq5_error import ErrorGrid, breakdown_rows, error_grid
+from simbench.io import atomic_write_text, save_figure, write_json, write_table
 
 
 def _pct(x) -> float:

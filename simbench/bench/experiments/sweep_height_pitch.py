@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .height_pitch import METHODS, TASK
-from .io import save_figure, write_table
-from .sweep import Case, run_cases
+from simbench.bench.experiments.height_pitch import METHODS, TASK
+from simbench.io import save_figure, write_table
+from simbench.bench.sweep.cases import Case, run_cases
 
 
 def cases(cfg) -> list[Case]:

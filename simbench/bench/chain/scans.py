@@ -81,7 +81,7 @@ def figure(path, left, scans: Scans, raw_points_p, layout: Layout, rig_height: f
     import matplotlib.pyplot as plt
     from matplotlib.patches import Circle
 
-    from .io import save_figure
+    from simbench.io import save_figure
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(13, 4.6), gridspec_kw={"width_ratios": [1.6, 1]})
     a.imshow(overlay(left, scans))

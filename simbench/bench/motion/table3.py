@@ -72,7 +72,7 @@ def table3(accel: np.ndarray, fs: float, angles_rad: np.ndarray, window_s: float
 
 def write_table3(out_dir, sim: Table3, scenario: str, caption: str = "") -> None:
     """tables/table3_<scenario>.{csv,md}: simulated rows beside the paper's."""
-    from .io import write_table
+    from simbench.io import write_table
 
     rows = []
     for axis in AXES:

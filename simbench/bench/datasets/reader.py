@@ -17,8 +17,8 @@ import numpy as np
 
 from simbench.scenes.imu import EUROC_IMU_HEADER
 
-from .datasets import CAM_HEADER, FOLDERS, DatasetError, KALIBR_IMU_HEADER, _sha256
-from .simulate import GT_HEADER
+from simbench.bench.datasets.writer import CAM_HEADER, FOLDERS, DatasetError, KALIBR_IMU_HEADER, _sha256
+from simbench.bench.motion.simulate import GT_HEADER
 
 HEADERS = {**{f"mav0/{f}/data.csv": CAM_HEADER for f in FOLDERS},
            "mav0/imu0/data.csv": EUROC_IMU_HEADER, "mav0/imu0_clean/data.csv": EUROC_IMU_HEADER,

@@ -16,7 +16,7 @@ from simbench.algorithms.draft import draft_change
 from simbench.algorithms.refraction import rectify_depth
 from simbench.algorithms.risk import SafetyLevel, assess
 
-from . import paper_data as pd
+from simbench.bench.experiments import paper_data as pd
 
 CM = 0.01
 

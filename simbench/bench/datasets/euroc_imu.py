@@ -18,7 +18,7 @@ import numpy as np
 from simbench.scenes.floating import quat_to_matrix
 from simbench.scenes.imu import EUROC_IMU_HEADER, ImuStream, ImuStreams, interp_rows
 
-from .io import AtomicFile
+from simbench.io import AtomicFile
 
 BASE_NS = 1_700_000_000_000_000_000
 GT_HEADER = ("#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], "

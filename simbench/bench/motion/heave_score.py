@@ -12,7 +12,7 @@ import numpy as np
 
 from simbench.algorithms.heave import estimate
 
-from .simulate import SimRun
+from simbench.bench.motion.simulate import SimRun
 
 WINDOWS_S = (1.0, 2.0, 4.0)
 GRAVITY = {"nominal": -9.80665, "mean": "mean"}
@@ -74,7 +74,7 @@ def figure(path, runs: list[SimRun], window_s: float = 2.0) -> None:
     """Estimated vs true R_h over time, debiased and nominal, noisy IMU, one panel per run."""
     import matplotlib.pyplot as plt
 
-    from .io import save_figure
+    from simbench.io import save_figure
 
     fig, axes = plt.subplots(len(runs), 1, figsize=(9, 3 * len(runs)), squeeze=False)
     for ax, run in zip(axes[:, 0], runs):

@@ -21,9 +21,9 @@ import numpy as np
 
 from simbench.errors import ConfigError
 
-from .io import atomic_write_bytes, atomic_write_text, write_json
+from simbench.io import atomic_write_bytes, atomic_write_text, write_json
 
-from .euroc_imu import KALIBR_IMU_HEADER  # noqa: F401  (re-exported)
+from simbench.bench.datasets.euroc_imu import KALIBR_IMU_HEADER  # noqa: F401  (re-exported)
 
 CAM_HEADER = "#timestamp [ns],filename"
 CHUNK_S = 10.0
@@ -196,8 +196,8 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
     from simbench.scenes import InitialPose
     from simbench.scenes.presets import get_preset
 
-    from .euroc_imu import EurocImuWriter
-    from .simulate import BASE_NS, SimStream, sample_index
+    from simbench.bench.datasets.euroc_imu import EurocImuWriter
+    from simbench.bench.motion.simulate import BASE_NS, SimStream, sample_index
 
     out = Path(out)
     if (out / "COMPLETE").exists():

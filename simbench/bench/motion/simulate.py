@@ -19,9 +19,9 @@ from simbench.scenes.imu import ImuStreams
 from simbench.scenes.presets import Preset
 from simbench.wave import WaveField
 
-from . import euroc_imu
-from .euroc_imu import BASE_NS, GT_HEADER, EurocImuWriter  # noqa: F401  (re-exported)
-from .io import write_report
+from simbench.bench.datasets import euroc_imu
+from simbench.bench.datasets.euroc_imu import BASE_NS, GT_HEADER, EurocImuWriter  # noqa: F401  (re-exported)
+from simbench.io import write_report
 
 RECORD_HZ = 1000.0
 """Rate (Hz) the hull's trajectory is recorded at (every physics step)."""
@@ -121,8 +121,8 @@ def write_euroc_imu(out_dir: Path | str, run: SimRun) -> list[Path]:
 def run_simulation(preset: Preset, duration_s: float, out_dir: Path | str, seed: int = 0) -> dict:
     """Simulate, write the EuRoC IMU/ground-truth files, Table III beside the paper's row,
     Algorithm 1's scores (table + figure), metrics.json and report.md; the metrics."""
-    from . import heave_score, table3
-    from .io import write_json, write_table
+    from simbench.bench.motion import heave_score, table3
+    from simbench.io import write_json, write_table
 
     out = Path(out_dir)
     run = simulate(preset, duration_s, seed)
