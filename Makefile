@@ -20,6 +20,7 @@ demo: $(STAMP)
 	$(BIN)/simbench demo --out $(DEMO_OUT)
 
 test: $(STAMP)
+	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)

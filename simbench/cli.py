@@ -45,47 +45,56 @@ def _need(extra: str):
 @_need("bench")
 def cmd_replicate(args) -> int:
     from simbench.bench.config import PaperReplication
-    from simbench.bench.experiments.paper_replication import run_replication
+    from simbench.bench.runner import run_experiment, summary_lines
 
     out = _writable_dir(args.out)
-    summary = run_replication(PaperReplication(), out)
-    _print_replication(summary, out)
+    cfg = PaperReplication()
+    print("\n".join(summary_lines(cfg, run_experiment(cfg, out), out)))
     return 0
 
 
-def _print_replication(summary: dict, out: Path) -> None:
-    t2 = summary["table2"]
-    print(f"Table II averages: raw {t2['raw_average_pct']} %, rectified {t2['rect_average_pct']} % "
-          f"(abstract: {t2['abstract']['raw_pct']} / {t2['abstract']['rect_pct']} %)")
-    r = summary["ranges"]
-    print(f"Recovered ranges {r['min_cm']:.2f}-{r['max_cm']:.2f} cm (paper {r['stated_cm']})")
-    t4 = summary["table4"]
-    print(f"Table IV max cell difference {t4['max_abs_diff_cm_sign_flipped']:.3f} cm with beta's sign "
-          f"flipped ({t4['max_abs_diff_cm_as_printed']:.2f} cm as printed)")
-    print(f"Report: {out / 'report.md'}")
+def _failed_cases(metrics: dict) -> list[str]:
+    """The failed cases a (sweep) run recorded, ``"hash: error"`` each."""
+    return list(metrics.get("failed") or [])
 
 
 @_need("bench")
 def cmd_run(args) -> int:
     from simbench.bench.config import load_experiment
-    from simbench.bench.runner import run_experiment
+    from simbench.bench.runner import run_experiment, summary_lines
 
     cfg = load_experiment(args.experiment)
     out = _writable_dir(args.out)
     metrics = run_experiment(cfg, out, workers=args.workers, scheduler=args.scheduler)
-    if cfg.kind == "paper_replication":
-        _print_replication(metrics, out)
-    else:
-        print(f"{cfg.name}: metrics in {out / 'metrics.json'}")
-        print(f"Report: {out / 'report.md'}")
+    print("\n".join(summary_lines(cfg, metrics, out)))
+    failed = _failed_cases(metrics)
+    if failed:
+        print(f"simbench: {len(failed)} case(s) failed: " + "; ".join(failed), file=sys.stderr)
+        return 1
     return 0
 
 
 @_need("bench")
 def cmd_config_show(args) -> int:
-    from simbench.bench.config import dump_toml, load_experiment
+    from simbench.bench.config import dump_toml, load_experiment, parse_experiment
+    from simbench.bench.registry import experiment_kinds
 
-    print(dump_toml(load_experiment(args.experiment)), end="")
+    if not Path(args.experiment).exists() and args.experiment in experiment_kinds():
+        cfg = parse_experiment({"kind": args.experiment})  # a kind's defaults
+    else:
+        cfg = load_experiment(args.experiment)
+    print(dump_toml(cfg), end="")
+    return 0
+
+
+@_need("bench")
+def cmd_list(args) -> int:
+    from simbench.bench.registry import STAGES, experiment_kinds, registered
+
+    print("experiment kinds: " + ", ".join(experiment_kinds()))
+    for stage in STAGES:
+        print(f"{stage.field} ({stage.group}): " + ", ".join(
+            f"{name} = {target}" for name, target in registered(stage.group).items()))
     return 0
 
 
@@ -136,27 +145,51 @@ def cmd_generate(args) -> int:
     return 0
 
 
+def _regress_paths(args) -> tuple[Path, Path]:
+    """(experiment, baseline) of ``simbench regress``: the baseline defaults to the file the
+    experiment's ``baseline`` field names (relative to the experiment file), else
+    ``baseline.json`` beside it."""
+    from simbench.bench.config import load_experiment
+
+    experiment = Path(args.experiment)
+    if not experiment.is_file():
+        raise UsageError(f"--experiment: {experiment} not found (give --experiment FILE)")
+    if args.baseline:
+        return experiment, Path(args.baseline)
+    named = getattr(load_experiment(experiment), "baseline", None)
+    return experiment, experiment.parent / (named or "baseline.json")
+
+
 @_need("bench")
 def cmd_regress(args) -> int:
     import tempfile
 
-    from simbench.bench.sweep import regress
     from simbench.bench.config import load_experiment
     from simbench.bench.runner import run_experiment
+    from simbench.bench.sweep import regress
     from simbench.io import write_json
 
-    cfg = load_experiment(args.experiment)
-    baseline = Path(args.baseline)
+    experiment, baseline = _regress_paths(args)
+    cfg = load_experiment(experiment)
     if not args.update and not baseline.is_file():
         raise UsageError(f"--baseline: {baseline} not found (create it with --update)")
+    if args.update and not os.access(baseline.parent if not baseline.exists() else baseline, os.W_OK):
+        raise UsageError(f"--baseline: {baseline} is not writable")
+    stored = None if args.update else regress.read_baseline(baseline)
     with tempfile.TemporaryDirectory(prefix="simbench-regress-") as tmp:
         out = _writable_dir(args.out) if args.out else Path(tmp)
-        now = regress.flatten(run_experiment(cfg, out, workers=args.workers))
+        metrics = run_experiment(cfg, out, workers=args.workers)
+    failed = _failed_cases(metrics)
+    if failed:
+        print(f"simbench: regress: {len(failed)} case(s) failed, no comparison and no baseline "
+              "written: " + "; ".join(failed), file=sys.stderr)
+        return 1
+    now = regress.flatten(metrics)
     if args.update:
-        write_json(baseline, regress.baseline_document(now, cfg.name))
+        write_json(baseline, regress.baseline_document(now, cfg.name, metrics))
         print(f"baseline written: {baseline} ({len(now)} metrics)")
         return 0
-    verdicts = regress.compare(regress.load_baseline(baseline), now)
+    verdicts = regress.compare(stored["metrics"], now)
     print(regress.table(verdicts, only_changes=not args.all))
     bad = [v for v in verdicts if v.verdict in ("REGRESSION", "missing")]
     print(f"{len(verdicts)} metrics: {len(bad)} regressed or missing, "
@@ -227,8 +260,11 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--seed", type=int, default=0)
     demo.set_defaults(func=cmd_demo)
     reg = sub.add_parser("regress", help="rerun the regression suite, compare with the baseline")
-    reg.add_argument("--baseline", default="experiments/baseline.json")
-    reg.add_argument("--experiment", default="experiments/regression.toml")
+    reg.add_argument("--experiment", default="experiments/regression.toml",
+                     help="the regression experiment TOML (default: experiments/regression.toml)")
+    reg.add_argument("--baseline", default=None,
+                     help="baseline JSON (default: the experiment's `baseline`, else "
+                          "baseline.json beside the experiment file)")
     reg.add_argument("--update", action="store_true", help="rewrite the baseline from this run")
     reg.add_argument("--all", action="store_true", help="print unchanged metrics too")
     reg.add_argument("--workers", type=int, default=None)
@@ -239,9 +275,13 @@ def build_parser() -> argparse.ArgumentParser:
     ver.set_defaults(func=cmd_verify)
     cfg = sub.add_parser("config", help="inspect experiment configs")
     cfg_sub = cfg.add_subparsers(dest="config_command", required=True)
-    show = cfg_sub.add_parser("show", help="print an experiment fully resolved")
-    show.add_argument("experiment")
+    show = cfg_sub.add_parser("show", help="print an experiment file fully resolved, or a "
+                                           "kind's defaults")
+    show.add_argument("experiment", help="a TOML file or an experiment kind")
     show.set_defaults(func=cmd_config_show)
+    lst = sub.add_parser("list", help="experiment kinds and registered matchers, depth "
+                                      "methods and heave estimators")
+    lst.set_defaults(func=cmd_list)
     return p
 
 

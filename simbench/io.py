@@ -104,3 +104,10 @@ def write_report(out_dir: Path | str, head: Sequence[str]) -> Path:
     parts += [p.read_text() for p in sorted(out.glob("**/tables/*.md"))]
     parts += [f"![{p.stem}]({p.relative_to(out).as_posix()})\n" for p in sorted(out.glob("**/figures/*.png"))]
     return atomic_write_text(out / "report.md", "\n".join(parts))
+
+
+def file_stem(name: str) -> str:
+    """``name`` (e.g. a plug-in's ``"package.module:function"``) made safe as a file name."""
+    import re
+
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)

@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from simbench.bench.config import PaperReplication, dump_toml, load_experiment, parse_experiment
+from simbench.bench.registry import experiment_kind, experiment_kinds, load_object
 from simbench.cli import main
 from simbench.errors import ConfigError
 
@@ -38,9 +39,12 @@ def test_config_show_prints_resolved_toml(capsys):
     ("[eq5_error.range_m]\nstart = 1.0\nstop = 0.5\nnum = 3", "stop"),
     ("unknown_field = 3", "unknown_field"),
     ("seed = -4", "seed"),
+    ("", "kind"),
 ])
 def test_bad_config_is_one_line_exit_2(tmp_path, toml, field):
     path = tmp_path / "bad.toml"
+    if toml and not toml.startswith("kind"):
+        toml = "kind = 'paper_replication'\n" + toml
     path.write_text(toml)
     res = run_cli("run", str(path), "--out", str(tmp_path / "out"))
     assert res.returncode == 2
@@ -81,6 +85,7 @@ values = st.one_of(st.integers(-10**6, 10**6), st.floats(allow_nan=True), st.tex
        grid=st.dictionaries(st.sampled_from(["camera_height_m", "n_water", "pitches_deg",
                                              "threshold", "range_m"]), values, max_size=3))
 def test_random_configs_validate_or_raise_config_error(data, grid):
+    data = {"kind": "paper_replication", **data}
     if grid:
         data = {**data, "eq5_error": grid}
     try:
@@ -103,6 +108,11 @@ def test_every_shipped_experiment_parses_and_round_trips(path, tmp_path):
     ("kind = 'table2_sim'\npitch_deg = 95.0", "pitch_deg"),
     ("kind = 'table2_sim'\ndepths_cm = [11.0]", "same length"),
     ("kind = 'table2_sim'\nmatcher = 'bm'", "matcher"),
+    ("kind = 'table2_sim'\nmethods = ['eq5', 'nope']", "methods: unknown name 'nope'; available: eq5, exact, raw"),
+    ("kind = 'table2_sim'\nmethods = ['no_such_module:f']", "methods"),
+    ("kind = 'table2_sim'\nmethods = []", "methods"),
+    ("kind = 'table2_sim'\nmethods = ['eq5', 'eq5']", "repeat"),
+    ("kind = 'table3_sim'\nheave_estimators = ['kalman']", "heave_estimators: unknown name 'kalman'"),
     ("kind = 'fig11_scans'\nresolution = [10, 10]", "resolution"),
     ("kind = 'fig11_scans'\nsafety_coefficient = 0.5", "safety_coefficient"),
 ])
@@ -113,14 +123,24 @@ def test_bad_rendered_configs_name_the_field(tmp_path, toml, field):
         load_experiment(path)
 
 
+KINDS = sorted(experiment_kinds())
+FIELDS = sorted({f for k in KINDS for f in load_object(experiment_kind(k).config).model_fields})
+
+
+def test_every_kind_has_valid_defaults():
+    for kind in KINDS:
+        assert parse_experiment({"kind": kind}).kind == kind
+
+
+def test_config_show_prints_a_kinds_defaults(capsys):
+    assert main(["config", "show", "table2_sim"]) == 0
+    out = capsys.readouterr().out
+    assert 'methods = ["raw", "eq5", "exact"]' in out and 'kind = "table2_sim"' in out
+
+
 @settings(max_examples=200, deadline=None)
-@given(kind=st.sampled_from(["paper_replication", "table2_sim", "fig11_scans", "dataset",
-                             "sweep_height_pitch", "regression", "nope", ""]),
-       fields=st.dictionaries(st.sampled_from(["seed", "pitch_deg", "hs_m", "resolution", "spp",
-                                               "heights_m", "pitches_deg", "seas", "fps",
-                                               "duration_s", "preset", "matcher", "time_s",
-                                               "depths_cm", "camera_height_m", "bogus"]),
-                              values, max_size=4))
+@given(kind=st.sampled_from(KINDS + ["nope", ""]),
+       fields=st.dictionaries(st.sampled_from(FIELDS + ["bogus"]), values, max_size=4))
 def test_any_kind_with_random_values_gives_config_error_not_traceback(kind, fields):
     try:
         parse_experiment({"kind": kind, **fields})

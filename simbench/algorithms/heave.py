@@ -126,10 +126,18 @@ class HeaveTracker:
         sample: IMU z-axis specific force, m/s^2, IMU frame; finite.
         returns: HeaveEstimate over the last N samples, or None until N have arrived.
         """
+        self.push(sample)
+        return self.current()
+
+    def push(self, sample: float) -> None:
+        """Add one sample (m/s^2, IMU z axis) without estimating."""
         value = _finite_sample(sample)
         self._buf[self._head] = self._buf[self._head + self._n] = value
         self._head = (self._head + 1) % self._n
         self._count = min(self._count + 1, self._n)
+
+    def current(self) -> HeaveEstimate | None:
+        """The estimate over the last N samples pushed, or None until N have arrived."""
         if self._count < self._n:
             return None
         window = self._buf[self._head : self._head + self._n]
@@ -235,3 +243,55 @@ def _is_real(x: object) -> bool:
 def _require(ok: bool, message: str) -> None:
     if not ok:
         raise ValueError(message)
+
+
+# --- built-in heave estimators (DESIGN.md section 4) ---------------------------------------
+# estimator(acc, gyro, fs) -> heave range (m): acc (N, 3) specific force (m/s^2) and gyro
+# (N, 3) (rad/s) in the IMU frame, oldest first, over the analysis window; fs in Hz.
+# Registered in simbench's pyproject under the entry-point group simbench.heave_estimators.
+
+MA_SAMPLES = 5
+"""Moving-average length of the built-in estimators, samples (the paper gives none)."""
+ONLINE_WINDOW_S = 1.0
+"""Window of the online estimator, s (the paper's integration time, Section V-C)."""
+
+
+def _z_axis(acc) -> np.ndarray:
+    a = np.asarray(acc, dtype=float)
+    _require(a.ndim == 2 and a.shape[1] == 3, f"acc must be (N, 3) m/s^2, got shape {a.shape}")
+    return a[:, 2]
+
+
+def algorithm1(acc, gyro, fs) -> float:
+    """Algorithm 1 as printed over the whole window: the IMU z axis, nominal gravity subtracted
+    (its sign taken from the window's mean reading), MA_SAMPLES moving average."""
+    z = _z_axis(acc)
+    g = math.copysign(STANDARD_GRAVITY, float(np.mean(z)))
+    return estimate(z, fs, z.size / fs, MA_SAMPLES, gravity=g).range_m
+
+
+def algorithm1_debiased(acc, gyro, fs) -> float:
+    """Algorithm 1 with the window mean subtracted instead of nominal gravity (removes a
+    constant accelerometer bias that the nominal value integrates twice)."""
+    z = _z_axis(acc)
+    return estimate(z, fs, z.size / fs, MA_SAMPLES, gravity="mean").range_m
+
+
+ONLINE_STEP_S = 0.1
+"""How often the online estimator reads its tracker, s."""
+
+
+def algorithm1_online(acc, gyro, fs) -> float:
+    """Causal, online Algorithm 1: a ``HeaveTracker`` over the last ONLINE_WINDOW_S (or the
+    whole window if shorter), window mean removed, fed one sample at a time and read every
+    ONLINE_STEP_S and at the last sample; returns the largest R_h it reported over the
+    analysis window (the envelope a boat would act on)."""
+    z = _z_axis(acc)
+    tracker = HeaveTracker(fs, min(ONLINE_WINDOW_S, z.size / fs), MA_SAMPLES, gravity="mean")
+    step = max(1, round(ONLINE_STEP_S * fs))
+    best = 0.0
+    for i, sample in enumerate(z):
+        tracker.push(sample)
+        if (z.size - 1 - i) % step == 0 and (e := tracker.current()) is not None:
+            best = max(best, e.range_m)
+    return best

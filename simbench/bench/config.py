@@ -8,15 +8,40 @@ from __future__ import annotations
 
 import tomllib
 from pathlib import Path
-from typing import Annotated, Literal, Union
+from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from simbench.algorithms import N_WATER
 from simbench.errors import ConfigError
+
+from .registry import DEPTH_METHOD, HEAVE_ESTIMATOR, MATCHER, check_names, experiment_kind, load_object
+
+DEFAULT_METHODS = ("raw", "eq5", "exact")
+"""Depth methods scored when a config names none (entry-point names, DESIGN.md section 4)."""
+DEFAULT_HEAVE_ESTIMATORS = ("algorithm1", "algorithm1_debiased", "algorithm1_online")
 
 
 class Frozen(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class Chain(Frozen):
+    """The algorithms a depth-scoring experiment runs: a matcher and the depth methods, by
+    registered name or ``"package.module:function"``; metrics are keyed by these names."""
+
+    matcher: str = "multirow"
+    methods: tuple[str, ...] = Field(DEFAULT_METHODS, min_length=1)
+
+    @field_validator("matcher")
+    @classmethod
+    def _matcher(cls, v: str) -> str:
+        return check_names(MATCHER, (v,))[0]
+
+    @field_validator("methods")
+    @classmethod
+    def _methods(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        return check_names(DEPTH_METHOD, v)
 
 
 class Linspace(Frozen):
@@ -42,7 +67,7 @@ class Eq5ErrorGrid(Frozen):
     """The beyond-the-paper grid: where does Eq. 5 break down for a real stereo pair?"""
 
     camera_height_m: float = Field(0.085, gt=0.0, le=5.0)
-    n_water: float = Field(1.333, gt=1.0, le=2.0)
+    n_water: float = Field(N_WATER, gt=1.0, le=2.0)
     pitches_deg: tuple[float, ...] = Field((0.0, 15.0, 30.0, 45.0), min_length=1)
     range_m: Linspace = Linspace(start=0.1, stop=1.5, num=29)
     bearing_deg: Linspace = Linspace(start=0.0, stop=43.5, num=16)
@@ -71,7 +96,7 @@ class PaperReplication(Frozen):
     eq5_error: Eq5ErrorGrid = Eq5ErrorGrid()
 
 
-class RenderedScene(Frozen):
+class RenderedScene(Chain):
     """Camera, sea and rendering shared by the rendered experiments (SI units, angles in deg)."""
 
     seed: int = Field(0, ge=0, le=2**32 - 1)
@@ -81,7 +106,6 @@ class RenderedScene(Frozen):
     tp_s: float = Field(1.5, gt=0.2, le=20.0)
     resolution: tuple[int, int] = (848, 480)
     spp: int = Field(4, ge=1, le=4096)
-    matcher: Literal["multirow", "sgbm"] = "multirow"
 
     @model_validator(mode="after")
     def _resolution(self):
@@ -159,6 +183,12 @@ class Table3Sim(Frozen):
     seed: int = Field(0, ge=0, le=2**32 - 1)
     presets: tuple[Literal["pool", "harbor", "pool-v1", "harbor-v1"], ...] = ("pool", "harbor")
     duration_s: float = Field(60.0, gt=2.0, le=3600.0)
+    heave_estimators: tuple[str, ...] = Field(DEFAULT_HEAVE_ESTIMATORS, min_length=1)
+
+    @field_validator("heave_estimators")
+    @classmethod
+    def _estimators(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        return check_names(HEAVE_ESTIMATOR, v)
 
 
 class Sea(Frozen):
@@ -169,10 +199,10 @@ class Sea(Frozen):
     tp_s: float = Field(1.5, gt=0.2, le=20.0)
 
 
-class SweepHeightPitch(Frozen):
+class SweepHeightPitch(Chain):
     """Camera height x pitch x sea state over the paper's benchmark tops (Table II depths)."""
 
-    kind: Literal["sweep_height_pitch", "regression"] = "sweep_height_pitch"
+    kind: Literal["sweep_height_pitch"] = "sweep_height_pitch"
     name: str = "sweep_height_pitch"
     seed: int = Field(0, ge=0, le=2**32 - 1)
     heights_m: tuple[float, ...] = Field((0.04, 0.085, 0.15, 0.30), min_length=1)
@@ -182,7 +212,6 @@ class SweepHeightPitch(Frozen):
     time_s: float = Field(0.5, ge=0.0, le=600.0)
     resolution: tuple[int, int] = (848, 480)
     spp: int = Field(4, ge=1, le=4096)
-    matcher: Literal["multirow", "sgbm"] = "multirow"
     depths_cm: tuple[float, ...] = (11.0, 14.0, 17.0, 20.0, 21.0, 29.0, 38.0)
     ranges_cm: tuple[float, ...] = (67.7, 55.6, 50.2, 70.9, 71.1, 56.8, 74.9)
     bearings_deg: tuple[float, ...] = (-27.0, -18.0, -9.0, 0.0, 9.0, 18.0, 27.0)
@@ -203,38 +232,36 @@ class SweepHeightPitch(Frozen):
         return self
 
 
-KINDS = ("paper_replication", "table2_sim", "fig11_scans", "dataset", "sweep_height_pitch",
-         "regression", "table3_sim", "table4_sim")
-Experiment = Annotated[Union[PaperReplication, Table2Sim, Table4Sim, Fig11Scans, DatasetExperiment,
-                             SweepHeightPitch, Table3Sim], Field(discriminator="kind")]
+class Regression(SweepHeightPitch):
+    """The CI regression suite: a small height x pitch x sea sweep (``simbench regress``)."""
+
+    kind: Literal["regression"] = "regression"
+    name: str = "regression"
+    baseline: str | None = Field(None, description="baseline JSON for `simbench regress`, "
+                                 "relative to the experiment file (default baseline.json)")
 
 
-class _Root(Frozen):
-    experiment: Experiment
-
-
-def _format(err: ValidationError) -> str:
+def _format(err: ValidationError, kind: str) -> str:
     first = err.errors()[0]
-    loc = [str(p) for p in first["loc"][1:] if not str(p).startswith("function-")]
-    if loc and loc[0] in KINDS:
-        loc = loc[1:]  # the discriminated union's tag
-    if first["type"].startswith("union_tag"):
-        loc = ["kind"]
+    loc = [str(p) for p in first["loc"] if not str(p).startswith("function-")]
     where = ".".join(loc)
     more = f" (+{err.error_count() - 1} more)" if err.error_count() > 1 else ""
     got = first.get("input")
     got = "" if isinstance(got, dict) else f", got {got!r}"
-    return f"{where or 'experiment'}: {first['msg']}{got}{more}"
+    msg = first["msg"].removeprefix("Value error, ")
+    return f"{where or kind}: {msg}{got}{more}"
 
 
 def parse_experiment(data: dict):
     """A validated experiment model from a dict (the parsed TOML)."""
-    data = dict(data)
-    data.setdefault("kind", "paper_replication")
+    kind = data.get("kind")
+    if not isinstance(kind, str):
+        raise ConfigError(f"kind: required, one of the experiment kinds, got {kind!r}")
+    model = load_object(experiment_kind(kind).config, f"config model of {kind!r}")
     try:
-        return _Root(experiment=data).experiment
+        return model.model_validate(dict(data))
     except ValidationError as err:
-        raise ConfigError(_format(err)) from None
+        raise ConfigError(_format(err, kind)) from None
 
 
 def load_experiment(path: Path | str):
@@ -251,7 +278,9 @@ def load_experiment(path: Path | str):
 
 def dump_toml(model: BaseModel) -> str:
     """The fully resolved model as TOML text (tables for nested models)."""
-    return _toml_table(model.model_dump(mode="json"), [])
+    data = model.model_dump(mode="json")
+    first = {k: data.pop(k) for k in ("kind", "name") if k in data}
+    return _toml_table({**first, **data}, [])
 
 
 def _toml_value(v) -> str:

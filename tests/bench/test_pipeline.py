@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 
+from simbench.algorithms import N_WATER
 from simbench.algorithms.camera import StereoRig
+from simbench.bench.chain.pipeline import Chain
 
 from ..render.conftest import need_mitsuba
 
@@ -20,17 +22,20 @@ def bench_frame():
     return rig, lay, render_stereo(scene_parts(lay, texture_px=512), rig, spp=4)
 
 
+CHAIN = Chain("multirow", ("raw", "eq5", "exact"))
+
+
 def test_exact_beats_eq5_beats_raw_on_benchmark_tops(bench_frame):
     from simbench.bench.chain.pipeline import process
 
     rig, lay, fr = bench_frame
-    c = process(fr.left, fr.right, rig, 1.333, exact_mask=fr.truth.object_ids > 0)
-    for k, ob in enumerate(lay.obstacles, start=1):
-        top = (fr.truth.object_ids == k) & (np.abs(fr.truth.true_points[..., 2] - ob.top_z) < 1e-3)
-        top &= np.isfinite(c.depth_raw)
+    c = process(fr.left, fr.right, rig, CHAIN, N_WATER, mask=fr.truth.object_ids > 0)
+    for ob in lay.obstacles:
+        top = (fr.truth.object_ids == ob.obj_id) & (np.abs(fr.truth.true_points[..., 2] - ob.top_z) < 1e-3)
+        top &= c.matched
         assert top.sum() > 30
         truth = -ob.top_z
-        raw, eq5, exact = (abs(np.median(d[top]) - truth) for d in (c.depth_raw, c.depth_eq5, c.depth_exact))
+        raw, eq5, exact = (abs(np.median(c.depth[m][top]) - truth) for m in ("raw", "eq5", "exact"))
         assert raw > 0.5 * truth          # uncorrected: far too shallow (the paper's 63-81 %)
         assert eq5 < 0.1 * truth and exact < 0.05 * truth
 
@@ -40,12 +45,13 @@ def test_score_frame_reports_every_class(bench_frame):
     from simbench.bench.chain.scoring import score_frame
 
     rig, lay, fr = bench_frame
-    c = process(fr.left, fr.right, rig, 1.333, exact_mask=fr.truth.object_ids > 0)
+    c = process(fr.left, fr.right, rig, CHAIN, N_WATER, mask=fr.truth.object_ids > 0)
     s = score_frame(fr.truth, c, rig, lay)
     assert set(s) == {"box", "seabed"}
     assert s["box"]["valid_fraction"] > 0.6
     assert abs(s["box"]["stereo_vs_apparent"]["median"]) < 0.003
-    assert s["seabed"]["exact_vs_true"]["n"] == 0  # the exact inverse ran on boxes only here
+    assert s["seabed"]["exact_vs_true"]["n"] == 0  # the methods ran on boxes only here
+    assert s["box"]["exact_vs_true"]["median_abs"] < s["box"]["raw_vs_true"]["median_abs"] / 5
 
 
 def test_table2_sim_small(tmp_path):

@@ -34,9 +34,9 @@ def test_regress_catches_a_dropped_refraction_correction(tmp_path, monkeypatch):
     baseline = _metrics(tmp_path, "base")
     again = _metrics(tmp_path, "again")
     assert not regress.failed(regress.compare(baseline, again))  # deterministic: no change
-    from simbench.bench.chain import pipeline
+    from simbench.algorithms import depth_methods
 
-    monkeypatch.setattr(pipeline, "rectify_depth", lambda x, y, z, h, beta=0.0, n_water=1.33: np.asarray(z))
+    monkeypatch.setattr(depth_methods, "rectify_depth", lambda x, y, z, h, beta=0.0, n_water=1.33: np.asarray(z))
     broken = _metrics(tmp_path, "broken")
     verdicts = regress.compare(baseline, broken)
     assert regress.failed(verdicts)
@@ -48,3 +48,7 @@ def test_regress_cli_without_baseline_is_usage_error(tmp_path):
     from simbench.cli import main
 
     assert main(["regress", "--baseline", str(tmp_path / "none.json")]) == 2
+    assert main(["regress", "--experiment", str(tmp_path / "none.toml")]) == 2
+    bad = tmp_path / "bad.json"
+    bad.write_text("[1, 2]")
+    assert main(["regress", "--baseline", str(bad)]) == 2

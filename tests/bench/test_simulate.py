@@ -76,8 +76,8 @@ def test_harbor_preset_reproduces_table3_sea_row(harbor_run):
 
 
 def test_debiased_algorithm1_beats_nominal_gravity(harbor_run):
-    nominal = series(harbor_run, 2.0, -9.80665, clean=False).stats()
-    debiased = series(harbor_run, 2.0, "mean", clean=False).stats()
+    nominal = series(harbor_run, "algorithm1", 2.0, clean=False).stats()
+    debiased = series(harbor_run, "algorithm1_debiased", 2.0, clean=False).stats()
     assert abs(debiased["bias_m"]) < abs(nominal["bias_m"]) / 5
     assert debiased["mae_m"] < 0.01
 

@@ -1,86 +1,120 @@
-"""The perception pipeline on one stereo frame, and its scores against the frame's truth.
+"""The perception chain on one stereo frame, with any matcher and depth methods.
 
-SGBM disparity -> raw depth (Eq. 1) -> points in W (rig pose) -> paper frame P ->
-Eq. 5 (``rectify_depth``) and the exact inverse (``rectify_exact``) -> the three scans and
-the risk levels. Every depth below is in metres; "depth" in P is below the mean water
-level, positive down.
+matcher (left, right) -> disparity -> raw depth (Eq. 1) -> stereo points in W (rig pose) ->
+each depth method's true points in W -> depth in the paper frame P (below the mean water
+level, positive down; m) -> the three scans and the risk levels. Every method, built-in or
+plug-in, is treated alike: depth, scans and risk follow from the points it returns.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable, Mapping
 
 import numpy as np
 
+from simbench.algorithms import N_WATER
 from simbench.algorithms.camera import StereoRig, to_paper_frame
 from simbench.algorithms.detection import ScanParams, Scans, scan
-from simbench.algorithms.refraction import rectify_depth, rectify_exact
-from simbench.algorithms.stereo import SgbmParams, depth_from_disparity, match, match_multirow
+from simbench.algorithms.stereo import depth_from_disparity
+from simbench.bench.registry import DEPTH_METHOD, MATCHER, identities, resolve
+
+
+@dataclass(frozen=True)
+class Chain:
+    """The algorithms of one run, resolved: a matcher and depth methods by config name.
+
+    matcher: name (registered or ``"module:function"``); methods: names, in table order.
+    """
+
+    matcher: str
+    methods: tuple[str, ...]
+
+    @classmethod
+    def of(cls, cfg) -> "Chain":
+        """The chain a config (with ``matcher`` and ``methods`` fields) names."""
+        return cls(cfg.matcher, tuple(cfg.methods))
+
+    def match(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+        """Disparity (H, W) float32 px, NaN where invalid, checked against the contract."""
+        disp = np.asarray(resolve(MATCHER, self.matcher)(left, right), dtype=np.float32)
+        if disp.shape != np.shape(left):
+            raise ValueError(f"matcher {self.matcher!r} returned shape {disp.shape}, "
+                             f"expected {np.shape(left)}")
+        return disp
+
+    def method_functions(self) -> dict[str, Callable]:
+        return {m: resolve(DEPTH_METHOD, m) for m in self.methods}
+
+    def identities(self) -> dict:
+        """Code identity of every algorithm the chain runs (for cache keys and metrics)."""
+        return {"matcher": identities(MATCHER, [self.matcher]),
+                "methods": identities(DEPTH_METHOD, self.methods)}
 
 
 @dataclass(frozen=True, eq=False)
 class Corrected:
-    """Per-pixel depth estimates (H, W), NaN where SGBM found no match.
+    """Per-pixel results of one frame (H, W), NaN where the matcher found no match.
 
     disparity (px); raw_points_w (H, W, 3): stereo points in W; raw_points_p: the same in P;
-    depth_raw / depth_eq5 / depth_exact: depth below the water in P by no correction,
-    Eq. 5, and the exact stereo inverse; points_exact_w: the exact method's true points.
+    points_w: {method: its true points (H, W, 3) in W}; depth: {method: depth (H, W) in P, m}.
     """
 
     disparity: np.ndarray
     raw_points_w: np.ndarray
     raw_points_p: np.ndarray
-    depth_raw: np.ndarray
-    depth_eq5: np.ndarray
-    depth_exact: np.ndarray
-    points_exact_w: np.ndarray
+    points_w: Mapping[str, np.ndarray]
+    depth: Mapping[str, np.ndarray]
+
+    @property
+    def matched(self) -> np.ndarray:
+        """(H, W) bool: the matcher gave a finite point."""
+        return np.isfinite(self.raw_points_p[..., 2])
 
 
-MATCHERS = ("multirow", "sgbm")
+def stereo_points(disparity: np.ndarray, rig: StereoRig) -> np.ndarray:
+    """Stereo points (H, W, 3) in W from a disparity image (px) of the rig's left camera."""
+    z = depth_from_disparity(disparity, rig.baseline, rig.left.fx)
+    u, v = np.meshgrid(np.arange(disparity.shape[1], dtype=float),
+                       np.arange(disparity.shape[0], dtype=float))
+    return rig.left.back_project(u, v, z)
 
 
-def stereo_points(left: np.ndarray, right: np.ndarray, rig: StereoRig,
-                  sgbm: SgbmParams = SgbmParams(), matcher: str = "multirow"):
-    """(disparity (H, W) px, stereo points (H, W, 3) in W) from a rectified 8-bit pair;
-    ``matcher``: 'multirow' (tolerates refraction's vertical disparity) or plain 'sgbm'."""
-    if matcher not in MATCHERS:
-        raise ValueError(f"matcher must be one of {MATCHERS}, got {matcher!r}")
-    disp = match_multirow(left, right, params=sgbm) if matcher == "multirow" else match(left, right, sgbm)
-    z = depth_from_disparity(disp, rig.baseline, rig.left.fx)
-    u, v = np.meshgrid(np.arange(disp.shape[1], dtype=float), np.arange(disp.shape[0], dtype=float))
-    return disp, rig.left.back_project(u, v, z)
+def apply_methods(points_w: np.ndarray, rig: StereoRig, methods: Mapping[str, Callable],
+                  n_water: float = N_WATER, surface=None,
+                  mask: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """{name: true points (H, W, 3) in W} of each method on the finite stereo points (inside
+    ``mask`` if given; NaN elsewhere). A method must return one point per point given."""
+    sel = np.isfinite(points_w).all(-1)
+    if mask is not None:
+        sel &= mask
+    given = points_w[sel]
+    out = {}
+    for name, fn in methods.items():
+        got = np.asarray(fn(given, rig, n_water=n_water, surface=surface), dtype=float)
+        if got.shape != given.shape:
+            raise ValueError(f"depth method {name!r} returned shape {got.shape} for points of "
+                             f"shape {given.shape}")
+        full = np.full(points_w.shape, np.nan)
+        full[sel] = got
+        out[name] = full
+    return out
 
 
-def correct(points_w: np.ndarray, rig: StereoRig, n_water: float, surface=None,
-            exact_mask: np.ndarray | None = None) -> tuple:
-    """(points in P, Eq. 5 depth, exact depth, exact points in W) for stereo points in W.
-
-    The exact inverse runs only where ``exact_mask`` (default: every finite point).
-    Eq. 5 uses the same n_water as the simulation so the methods differ only in geometry.
-    """
-    p = to_paper_frame(points_w, rig)
-    eq5 = rectify_depth(p[..., 0], p[..., 1], p[..., 2], rig.height, n_water=n_water)
-    finite = np.isfinite(points_w).all(-1)
-    mask = finite if exact_mask is None else finite & exact_mask
-    exact_w = np.full(points_w.shape, np.nan)
-    exact_w[mask] = rectify_exact(points_w[mask], rig, n_water, surface)
-    return p, eq5, to_paper_frame(exact_w, rig)[..., 2], exact_w
-
-
-def process(left, right, rig: StereoRig, n_water: float, surface=None,
-            exact_mask: np.ndarray | None = None, sgbm: SgbmParams = SgbmParams(),
-            matcher: str = "multirow") -> Corrected:
-    """The whole correction chain on one rectified pair."""
-    disp, pts = stereo_points(left, right, rig, sgbm, matcher)
-    p, eq5, exact, exact_w = correct(pts, rig, n_water, surface, exact_mask)
-    return Corrected(disp, pts, p, np.where(np.isfinite(p[..., 2]), p[..., 2], np.nan), eq5,
-                     exact, exact_w)
+def process(left, right, rig: StereoRig, chain: Chain, n_water: float = N_WATER, surface=None,
+            mask: np.ndarray | None = None) -> Corrected:
+    """The whole chain on one rectified pair; the methods run only inside ``mask`` if given
+    (default: every matched pixel)."""
+    disp = chain.match(left, right)
+    pts = stereo_points(disp, rig)
+    points = apply_methods(pts, rig, chain.method_functions(), n_water, surface, mask)
+    depth = {m: to_paper_frame(p, rig)[..., 2] for m, p in points.items()}
+    return Corrected(disp, pts, to_paper_frame(pts, rig), points, depth)
 
 
 def scans_for(c: Corrected, rig: StereoRig, method: str, params: ScanParams) -> Scans:
-    """The three scans with the rectified scan fed by ``method``: 'eq5' or 'exact'."""
-    rect = {"eq5": c.depth_eq5, "exact": c.depth_exact}[method]
-    return scan(c.raw_points_p, rig.height, rectified_depth=rect, params=params)
+    """The three scans, the rectified (green) scan fed by ``method``'s depth."""
+    return scan(c.raw_points_p, rig.height, rectified_depth=c.depth[method], params=params)
 
 
 def error_stats(est: np.ndarray, truth: np.ndarray) -> dict:

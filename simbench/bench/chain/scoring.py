@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from simbench.algorithms.camera import StereoRig, to_paper_frame
+from simbench.algorithms.detection import ScanParams
+from simbench.algorithms.risk import SafetyLevel, assess
 from simbench.scenes.layout import Layout
 
 from simbench.bench.chain.pipeline import Corrected, error_stats
@@ -34,9 +36,9 @@ def depth_error_ratio(samples: np.ndarray, truth: float) -> float:
 
 
 def score_frame(truth, c: Corrected, rig: StereoRig, layout: Layout) -> dict:
-    """Per class: truth pixels, SGBM valid fraction, and the error statistics (m) of the
-    stereo depth against the apparent depth (the matcher's own error), and of the raw,
-    Eq. 5 and exact depths against the true depth."""
+    """Per class: truth pixels, the matcher's valid fraction, and the error statistics (m)
+    of the stereo depth against the apparent depth (the matcher's own error) and of each
+    method's depth against the true depth (``<method>_vs_true``)."""
     true_p = to_paper_frame(truth.true_points, rig)[..., 2]
     z_stereo = rig.left.to_camera(c.raw_points_w)[..., 2]
     names = class_map(truth.object_ids, truth.underwater, layout)
@@ -45,13 +47,39 @@ def score_frame(truth, c: Corrected, rig: StereoRig, layout: Layout) -> dict:
         sel = (names == name) & truth.valid
         if not sel.any():
             continue
-        got = sel & np.isfinite(c.depth_raw)
+        got = sel & c.matched
         out[name] = {
             "truth_pixels": int(sel.sum()),
             "valid_fraction": float(got.sum() / sel.sum()),
             "stereo_vs_apparent": error_stats(z_stereo[got], truth.apparent_depth[got]),
-            "raw_vs_true": error_stats(c.depth_raw[got], true_p[got]),
-            "eq5_vs_true": error_stats(c.depth_eq5[got], true_p[got]),
-            "exact_vs_true": error_stats(c.depth_exact[got], true_p[got]),
+            **{f"{m}_vs_true": error_stats(d[got], true_p[got]) for m, d in c.depth.items()},
         }
     return out
+
+
+def confusion(true_depth: np.ndarray, est_depth: np.ndarray, params: ScanParams) -> dict:
+    """3x3 counts [true level][predicted level] and the false-safe rate over the pixels with
+    both depths (m in P), both graded with the same R_h, D_change, D_draft, S_c of ``params``
+    (so it isolates the depth error). False-safe: true DEADZONE graded SEMISAFE or SAFE."""
+    risk = dict(heave_range=params.heave_range, draft_change=params.draft_change,
+                draft=params.draft, safety_coefficient=params.safety_coefficient)
+    ok = np.isfinite(true_depth) & np.isfinite(est_depth)
+    t = assess(true_depth[ok], **risk)
+    p = assess(np.maximum(est_depth[ok], 0.0), **risk)
+    m = np.zeros((3, 3), dtype=int)
+    np.add.at(m, (t, p), 1)
+    dead = m[SafetyLevel.DEADZONE].sum()
+    fs = (m[SafetyLevel.DEADZONE, 1:].sum() / dead) if dead else None
+    return {"matrix": m.tolist(), "false_safe_rate": None if fs is None else float(fs),
+            "pixels": int(ok.sum())}
+
+
+def finite_json(x):
+    """NaN -> None, recursively, so metrics.json is plain JSON."""
+    if isinstance(x, dict):
+        return {k: finite_json(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [finite_json(v) for v in x]
+    if isinstance(x, float) and x != x:
+        return None
+    return x

@@ -14,17 +14,19 @@ from pathlib import Path
 
 import numpy as np
 
+from simbench.algorithms import N_WATER
 from simbench.algorithms.detection import ScanParams
 from simbench.algorithms.draft import draft_change
 from simbench.algorithms.heave import estimate
+from simbench.bench.chain import scans as fig11
+from simbench.bench.chain.frames import render_frame
+from simbench.bench.chain.pipeline import Chain, process, scans_for
+from simbench.bench.chain.scoring import confusion
+from simbench.bench.config import DEFAULT_METHODS
+from simbench.bench.motion.simulate import simulate
+from simbench.io import file_stem, write_json, write_report, write_table
 from simbench.scenes import Hull, InitialPose
 from simbench.scenes.presets import get_preset
-
-from simbench.bench.chain import scans as fig11
-from simbench.bench.experiments.height_pitch import confusion
-from simbench.io import write_json, write_report, write_table
-from simbench.bench.chain.pipeline import process, scans_for
-from simbench.bench.motion.simulate import simulate
 
 FRAME_TIMES_S = (4.0, 6.0, 8.0)
 WINDOW_S = 2.0
@@ -59,17 +61,14 @@ def _motion(run, t: float, preset) -> dict:
 
 def _frame(run, layout, t: float, k: int, preset, resolution):
     from simbench.algorithms.camera import StereoRig
-    from simbench.render import render_stereo, scene_parts
-    from simbench.render.parts import TRUTH_GRID_M, truth_surface
 
     rig = StereoRig.d435i(preset.mount.height_m, preset.mount.pitch_rad, resolution=resolution)
     rig = rig.moved(*run.camera_pose(t))
-    surface = truth_surface(run.wave_field, t, layout.extent, TRUTH_GRID_M)
-    frame = render_stereo(scene_parts(layout, run.wave_field, t), rig, 4, seed=k, surface=surface)
-    return rig, frame
+    return rig, render_frame(layout, rig, run.wave_field, t, 4, seed=k)
 
 
-def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480)) -> dict:
+def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
+             chain: Chain = Chain("multirow", DEFAULT_METHODS)) -> dict:
     """Run the demo into ``out``; its metrics (also metrics.json, report.md, tables, figures)."""
     from simbench.algorithms.camera import to_paper_frame
     from simbench.scenes.layout import harbor_layout
@@ -82,7 +81,7 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480)) -> dict:
     for k, t in enumerate(FRAME_TIMES_S):
         motion = _motion(run, t, preset)
         rig, frame = _frame(run, layout, t, k, preset, resolution)
-        c = process(frame.left, frame.right, rig, 1.333)
+        c = process(frame.left, frame.right, rig, chain, N_WATER)
         params = ScanParams(heave_range=motion["heave_range_est"], draft_change=motion["draft_change_est"],
                             draft=0.065, safety_coefficient=2.0, min_points=40, max_range=2.5)
         truth_params = ScanParams(heave_range=motion["heave_range_true"],
@@ -92,17 +91,16 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480)) -> dict:
         true_p = to_paper_frame(frame.truth.true_points, rig)[..., 2]
         under = frame.truth.valid & frame.truth.underwater
         entry = {"t_s": t, **motion, "variant": frame.variant, "scans": {}, "risk": {}}
-        for meth in ("eq5", "exact"):
+        for meth in chain.methods:
             scans = scans_for(c, rig, meth, params)
             entry["scans"][meth] = {s: v.__dict__ for s, v in
                                     fig11.score_scans(scans, frame.truth.object_ids, want).items()}
-            fig11.figure(out / "figures" / f"demo_t{t:g}_{meth}.png", frame.left, scans,
+            fig11.figure(out / "figures" / f"demo_t{t:g}_{file_stem(meth)}.png", frame.left, scans,
                          c.raw_points_p, layout, rig.height)
-        for meth, d in (("raw", c.depth_raw), ("eq5", c.depth_eq5), ("exact", c.depth_exact)):
-            entry["risk"][meth] = confusion(true_p[under], d[under])
+            entry["risk"][meth] = confusion(true_p[under], c.depth[meth][under], fig11.PAPER_SCAN)
         frames.append(entry)
         rows.append(_row(entry))
-    _tables(out, rows)
+    _tables(out, rows, chain.methods)
     metrics = {"preset": preset.name, "seed": seed, "frames": frames}
     _report(out, preset, seed)
     write_json(out / "metrics.json", metrics)
@@ -111,21 +109,23 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480)) -> dict:
 
 def _row(e: dict) -> list:
     f = lambda v: "" if v is None or v != v else round(100 * v, 1)  # noqa: E731
-    green = e["scans"]["exact"]["underwater_rectified"]
-    return [e["t_s"], round(100 * e["heave_range_est"], 2), round(100 * e["heave_range_true"], 2),
-            round(100 * e["draft_change_est"], 2), round(100 * e["draft_change_true"], 2),
-            f(e["risk"]["raw"]["false_safe_rate"]), f(e["risk"]["eq5"]["false_safe_rate"]),
-            f(e["risk"]["exact"]["false_safe_rate"]), f(green["precision"]), f(green["recall"])]
+    row = [e["t_s"], round(100 * e["heave_range_est"], 2), round(100 * e["heave_range_true"], 2),
+           round(100 * e["draft_change_est"], 2), round(100 * e["draft_change_true"], 2)]
+    row += [f(r["false_safe_rate"]) for r in e["risk"].values()]
+    for scan in e["scans"].values():
+        green = scan["underwater_rectified"]
+        row += [f(green["precision"]), f(green["recall"])]
+    return row
 
 
-def _tables(out: Path, rows) -> None:
-    write_table(out, "demo", ["t (s)", "R_h est (cm)", "R_h true (cm)", "D_change est (cm)",
-                              "D_change true (cm)", "false-safe raw %", "false-safe eq5 %",
-                              "false-safe exact %", "rectified scan precision % (exact)",
-                              "recall %"], rows,
+def _tables(out: Path, rows, methods) -> None:
+    header = ["t (s)", "R_h est (cm)", "R_h true (cm)", "D_change est (cm)", "D_change true (cm)"]
+    header += [f"false-safe {m} %" for m in methods]
+    header += [h for m in methods for h in (f"rectified scan precision % ({m})", f"recall % ({m})")]
+    write_table(out, "demo", header, rows,
                 "**Harbor demo, per frame**: heave range and draft change from the IMU against "
                 "the truth; false-safe rate of underwater pixels (true DEADZONE graded safer) "
-                "per depth method; the exact-rectified scan against the truly dangerous obstacles.")
+                "per depth method; each method's rectified scan against the truly dangerous obstacles.")
 
 
 def _report(out: Path, preset, seed: int) -> None:

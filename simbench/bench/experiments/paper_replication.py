@@ -266,3 +266,18 @@ def run_replication(cfg: PaperReplication, out_dir: Path | str) -> dict:
     _report(out, cfg, summary)
     write_json(out / "summary.json", summary)
     return summary
+
+
+def run(cfg: PaperReplication, out: Path, ctx) -> dict:
+    """The ``paper_replication`` kind (registry runner): ``run_replication``."""
+    return run_replication(cfg, out)
+
+
+def summary_lines(summary: dict) -> list[str]:
+    """The replication's headline numbers, one line each (printed by the CLI)."""
+    t2, r, t4 = summary["table2"], summary["ranges"], summary["table4"]
+    return [f"Table II averages: raw {t2['raw_average_pct']} %, rectified {t2['rect_average_pct']} % "
+            f"(abstract: {t2['abstract']['raw_pct']} / {t2['abstract']['rect_pct']} %)",
+            f"Recovered ranges {r['min_cm']:.2f}-{r['max_cm']:.2f} cm (paper {r['stated_cm']})",
+            f"Table IV max cell difference {t4['max_abs_diff_cm_sign_flipped']:.3f} cm with beta's sign "
+            f"flipped ({t4['max_abs_diff_cm_as_printed']:.2f} cm as printed)"]

@@ -1,4 +1,6 @@
-"""Running the height x pitch x sea sweep and writing its table and heatmaps."""
+"""The ``sweep_height_pitch`` and ``regression`` kinds: run the height x pitch x sea cases
+(``height_pitch.run_case``) and write their table and heatmaps, a column and a panel per
+configured depth method."""
 
 from __future__ import annotations
 
@@ -6,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from simbench.bench.experiments.height_pitch import METHODS, TASK
+from simbench.bench.chain.pipeline import Chain
+from simbench.bench.experiments.height_pitch import TASK
 from simbench.io import save_figure, write_table
 from simbench.bench.sweep.cases import Case, run_cases
 
@@ -16,13 +19,15 @@ def cases(cfg) -> list[Case]:
     bench = {"depths_m": [d / 100 for d in cfg.depths_cm], "ranges_m": [r / 100 for r in cfg.ranges_cm],
              "bearings_deg": list(cfg.bearings_deg), "top_size_m": cfg.top_size_m,
              "seabed_depth_m": cfg.seabed_depth_m}
+    code = Chain.of(cfg).identities()
     out = []
     for sea in cfg.seas:
         for h in cfg.heights_m:
             for p in cfg.pitches_deg:
                 conf = {"height_m": h, "pitch_deg": p, "sea": sea.model_dump(), "seed": cfg.seed,
                         "time_s": cfg.time_s, "resolution": list(cfg.resolution), "spp": cfg.spp,
-                        "matcher": cfg.matcher, "benchmarks": bench}
+                        "matcher": cfg.matcher, "methods": list(cfg.methods), "benchmarks": bench,
+                        "code": code}
                 out.append(Case(conf, f"{sea.name} h={h * 100:g}cm pitch={p:g}deg"))
     return out
 
@@ -39,9 +44,15 @@ def _pct(v) -> float | str:
     return "" if v is None else round(100 * v, 2)
 
 
+def run(cfg, out: Path, ctx) -> dict:
+    """The sweep kinds' runner (registry): ``run_sweep`` on the context's executor."""
+    return run_sweep(cfg, out, ctx.workers, ctx.scheduler)
+
+
 def run_sweep(cfg, out: Path, workers: int | None = None, scheduler: str | None = None) -> dict:
     """Run every case (reusing finished ones), write tables/figures; the experiment metrics."""
     cs = cases(cfg)
+    methods = tuple(cfg.methods)
     results = run_cases(cs, TASK, out, workers=workers, scheduler=scheduler)
     rows, per_case = [], {}
     for case, r in zip(cs, results):
@@ -49,13 +60,13 @@ def run_sweep(cfg, out: Path, workers: int | None = None, scheduler: str | None 
         per_case[case.hash] = {"label": case.label, "status": r.status, "metrics": m}
         row = [c["sea"]["name"], round(c["height_m"] * 100, 2), c["pitch_deg"], r.status,
                _get(m, "benchmarks_visible") if m else "", _pct(_get(m, "valid_fraction"))]
-        row += [_pct(_get(m, meth, "error_ratio")) for meth in METHODS]
-        row += [_pct(_get(m, meth, "risk", "false_safe_rate")) for meth in METHODS]
-        row += [_pct(_get(m, "scans", meth, "underwater_rectified", "recall")) for meth in ("eq5", "exact")]
+        row += [_pct(_get(m, meth, "error_ratio")) for meth in methods]
+        row += [_pct(_get(m, meth, "risk", "false_safe_rate")) for meth in methods]
+        row += [_pct(_get(m, "scans", meth, "underwater_rectified", "recall")) for meth in methods]
         rows.append(row)
     header = ["Sea", "Height (cm)", "Pitch (deg)", "Status", "Benchmarks in view", "Valid %"]
-    header += [f"{m} error ratio %" for m in METHODS] + [f"{m} false-safe %" for m in METHODS]
-    header += ["rectified-scan recall % (eq5)", "(exact)"]
+    header += [f"{m} error ratio %" for m in methods] + [f"{m} false-safe %" for m in methods]
+    header += [f"rectified-scan recall % ({m})" for m in methods]
     write_table(out, "sweep_height_pitch", header, rows,
                 "**Camera height x pitch x sea state** over the Table II benchmark tops. Error "
                 "ratio: |median depth over a top - truth| / truth, averaged over the tops in view; "
@@ -63,7 +74,7 @@ def run_sweep(cfg, out: Path, workers: int | None = None, scheduler: str | None 
     _heatmaps(out, cfg, cs, results)
     failed = [r for r in results if r.status == "failed"]
     return {"cases": per_case, "failed": [f"{r.hash}: {r.error}" for r in failed],
-            "n_cases": len(cs)}
+            "n_cases": len(cs), "code": cs[0].config["code"] if cs else {}}
 
 
 def _grid(cfg, cs, results, sea: str, *keys) -> np.ndarray:
@@ -84,10 +95,11 @@ def _heatmaps(out: Path, cfg, cs, results) -> None:
     for name, keys, vmax, label in (("error_ratio", ("error_ratio",), 30.0, "depth error ratio (%)"),
                                     ("false_safe", ("risk", "false_safe_rate"), 100.0,
                                      "false-safe rate (%)")):
-        fig, axes = plt.subplots(len(cfg.seas), len(METHODS), squeeze=False, layout="constrained",
-                                 figsize=(3.6 * len(METHODS), 3.0 * len(cfg.seas)))
+        methods = tuple(cfg.methods)
+        fig, axes = plt.subplots(len(cfg.seas), len(methods), squeeze=False, layout="constrained",
+                                 figsize=(3.6 * len(methods), 3.0 * len(cfg.seas)))
         for i, sea in enumerate(cfg.seas):
-            for j, meth in enumerate(METHODS):
+            for j, meth in enumerate(methods):
                 g = _grid(cfg, cs, results, sea.name, meth, *keys)
                 ax = axes[i, j]
                 im = ax.imshow(g, origin="lower", cmap="magma_r", vmin=0, vmax=vmax, aspect="auto")

@@ -1,25 +1,25 @@
 """Table II from rendered stereo: benchmark tops at the paper's depths, seen through (wavy)
-water by a D435i at 8.5 cm, measured by SGBM, corrected by Eq. 5 and by the exact inverse.
+water by a D435i at 8.5 cm, measured by the configured matcher and corrected by each
+configured depth method (default raw, Eq. 5, exact; plug-ins alike).
 
 Each benchmark is a box whose flat top sits at the true depth; a sample is the median
-depth over the valid pixels of the top's interior (mask eroded by 2 px), one sample per
-wave phase. The corrections assume calm water (they do not know the waves), as on the boat.
+depth over the matched pixels of the top's interior (``chain.frames``), one sample per
+wave phase. The methods assume calm water (they do not know the waves), as on the boat.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
-from scipy import ndimage
 
+from simbench.algorithms import N_WATER
 from simbench.algorithms.camera import StereoRig
-from simbench.render import render_stereo, scene_parts
-from simbench.render.parts import TRUTH_GRID_M, truth_surface
+from simbench.bench.chain.frames import MIN_TOP_PIXELS, jonswap_sea, render_frame, top_masks, top_medians
+from simbench.bench.chain.pipeline import Chain, process
+from simbench.bench.config import DEFAULT_METHODS
 from simbench.scenes.layout import benchmark_layout
-from simbench.wave import Spectrum, WaveField
-
-from simbench.bench.chain.pipeline import process
 
 
 @dataclass(frozen=True)
@@ -28,7 +28,7 @@ class Table2Setup:
 
     depths: true top depths; ranges, bearings: horizontal position from the camera's foot;
     height, pitch: the camera; hs, tp: the sea (hs = 0: calm); times: frame times (s), one
-    sample each; seed: wave phases; resolution, spp: rendering.
+    sample each; seed: wave phases; resolution, spp: rendering; chain: matcher and methods.
     """
 
     depths: tuple[float, ...] = (0.11, 0.14, 0.17, 0.20, 0.21, 0.29, 0.38)
@@ -45,60 +45,64 @@ class Table2Setup:
     spp: int = 4
     top_size: float = 0.1
     seabed_depth: float = 0.45
-    matcher: str = "multirow"
+    chain: Chain = field(default_factory=lambda: Chain("multirow", DEFAULT_METHODS))
+
+    @classmethod
+    def of(cls, cfg) -> "Table2Setup":
+        """The setup of a ``table2_sim`` / ``table4_sim`` config (cm, deg -> m, rad)."""
+        return cls(depths=tuple(d / 100 for d in cfg.depths_cm),
+                   ranges=tuple(r / 100 for r in cfg.ranges_cm),
+                   bearings=tuple(np.radians(cfg.bearings_deg)), height=cfg.camera_height_m,
+                   pitch=float(np.radians(cfg.pitch_deg)), hs=cfg.hs_m, tp=cfg.tp_s,
+                   times=cfg.times_s, seed=cfg.seed, resolution=tuple(cfg.resolution),
+                   spp=cfg.spp, top_size=cfg.top_size_m, seabed_depth=cfg.seabed_depth_m,
+                   chain=Chain.of(cfg))
+
+    def layout(self):
+        return benchmark_layout(self.depths, self.ranges, self.bearings, seed=self.seed,
+                                seabed_depth=self.seabed_depth, top_size=self.top_size)
 
 
 @dataclass(frozen=True, eq=False)
 class Table2Samples:
-    """Samples (n_benchmarks, n_times) in m of the raw, Eq. 5 and exact depths, and the
-    number of valid top pixels behind each; NaN where a top had no valid pixel."""
+    """samples: {method: (n_benchmarks, n_times) depths in m}; pixels: matched top pixels
+    behind each sample; NaN where a top had too few (``frames.MIN_TOP_PIXELS``)."""
 
     depths: np.ndarray
-    raw: np.ndarray
-    eq5: np.ndarray
-    exact: np.ndarray
+    samples: dict[str, np.ndarray]
     pixels: np.ndarray
     variant: str
 
 
-def _wave(s: Table2Setup):
-    if s.hs <= 0:
-        return None
-    return WaveField.from_spectrum(Spectrum.jonswap(s.hs, s.tp), 64, seed=s.seed)
-
-
-def _top_masks(truth, layout, n: int) -> list[np.ndarray]:
-    out = []
-    for k, ob in enumerate(layout.obstacles[:n], start=1):
-        top = (truth.object_ids == k) & (np.abs(truth.true_points[..., 2] - ob.top_z) < 1e-3)
-        out.append(ndimage.binary_erosion(top, iterations=2))
-    return out
-
-
 def measure(s: Table2Setup = Table2Setup()) -> Table2Samples:
-    """Render every phase and take one sample per benchmark and phase."""
-    layout = benchmark_layout(s.depths, s.ranges, s.bearings, seabed_depth=s.seabed_depth,
-                              top_size=s.top_size, seed=s.seed)
+    """Render every phase and take one sample per benchmark, phase and method."""
+    layout = s.layout()
     rig = StereoRig.d435i(s.height, s.pitch, resolution=s.resolution)
-    wave = _wave(s)
-    shape = (len(s.depths), len(s.times))
-    raw, eq5, exact, pixels = (np.full(shape, np.nan) for _ in range(4))
+    wave = jonswap_sea(s.hs, s.tp, s.seed)
+    ids = [ob.obj_id for ob in layout.obstacles[:len(s.depths)]]
+    shape = (len(ids), len(s.times))
+    samples = {m: np.full(shape, np.nan) for m in s.chain.methods}
+    pixels = np.zeros(shape)
     variant = ""
     for j, t in enumerate(s.times):
-        surface = None if wave is None else truth_surface(wave, t, layout.extent, TRUTH_GRID_M)
-        frame = render_stereo(scene_parts(layout, wave, t), rig, s.spp, seed=s.seed + 2 * j,
-                              surface=surface)
+        frame = render_frame(layout, rig, wave, t, s.spp, seed=s.seed + 2 * j)
         variant = frame.variant
-        tops = _top_masks(frame.truth, layout, len(s.depths))
-        c = process(frame.left, frame.right, rig, 1.333, exact_mask=np.any(tops, axis=0),
-                    matcher=s.matcher)
-        for i, top in enumerate(tops):
-            sel = top & np.isfinite(c.depth_raw)
-            pixels[i, j] = sel.sum()
-            if sel.any():
-                raw[i, j], eq5[i, j], exact[i, j] = (float(np.median(d[sel])) for d in
-                                                     (c.depth_raw, c.depth_eq5, c.depth_exact))
-    return Table2Samples(np.asarray(s.depths), raw, eq5, exact, pixels, variant)
+        tops = {k: m for k, m in top_masks(frame.truth, layout).items() if k in ids}
+        c = process(frame.left, frame.right, rig, s.chain, N_WATER, mask=np.any(list(tops.values()), axis=0))
+        medians, counts = top_medians(c.depth, c.matched, tops)
+        for i, k in enumerate(ids):
+            pixels[i, j] = counts[k]
+            for m in s.chain.methods:
+                samples[m][i, j] = medians[m][k]
+    return Table2Samples(np.asarray(s.depths), samples, pixels, variant)
+
+
+def run(cfg, out: Path, ctx) -> dict:
+    """The ``table2_sim`` kind (registry runner)."""
+    setup = Table2Setup.of(cfg)
+    samples = measure(setup)
+    return {**write_table2_sim(out, samples, setup), "variant": samples.variant,
+            "code": setup.chain.identities()}
 
 
 def write_table2_sim(out_dir, samples: Table2Samples, setup: Table2Setup) -> dict:
@@ -108,47 +112,54 @@ def write_table2_sim(out_dir, samples: Table2Samples, setup: Table2Setup) -> dic
     from simbench.bench.experiments.replication import mean_std_ratio
 
     truth_cm = samples.depths * 100
-    cols = {name: mean_std_ratio(getattr(samples, name) * 100, truth_cm)
-            for name in ("raw", "eq5", "exact")}
+    methods = tuple(samples.samples)
+    n_times = next(iter(samples.samples.values())).shape[1]
+    cols = {name: mean_std_ratio(samples.samples[name] * 100, truth_cm) for name in methods}
     header = ["Benchmark (cm)"]
-    for name in ("raw", "eq5", "exact"):
-        header += [f"{name} S{j + 1}" for j in range(samples.raw.shape[1])]
+    for name in methods:
+        header += [f"{name} S{j + 1}" for j in range(n_times)]
         header += [f"{name} mean", f"{name} std", f"{name} ratio %"]
     header += ["paper raw mean", "paper rect mean"]
     rows = []
     for i, b in enumerate(truth_cm):
         row = [round(b, 1)]
-        for name in ("raw", "eq5", "exact"):
+        for name in methods:
             mean, std, ratio = cols[name]
-            row += [round(v, 2) for v in getattr(samples, name)[i] * 100]
+            row += [round(v, 2) for v in samples.samples[name][i] * 100]
             row += [round(mean[i], 2), round(std[i], 2), round(100 * ratio[i], 2)]
         paper = i < len(pd.BENCHMARK_CM) and abs(pd.BENCHMARK_CM[i] - b) < 1e-6
         row += [pd.TABLE2_RAW_MEAN_CM[i] if paper else "", pd.TABLE2_RECT_MEAN_CM[i] if paper else ""]
         rows.append(row)
+    sampled = np.isfinite(samples.pixels) & (samples.pixels >= MIN_TOP_PIXELS)
+    missing = [f"{b:g}" for b, ok in zip(truth_cm, sampled.any(axis=1)) if not ok]
     avg = {name: float(np.nanmean(cols[name][2])) for name in cols}
-    rows.append(["Average"] + sum(([""] * (samples.raw.shape[1] + 2) + [round(100 * avg[n], 2)]
-                                   for n in ("raw", "eq5", "exact")), []) + ["", ""])
+    rows.append(["Average"] + sum(([""] * (n_times + 2) + [round(100 * avg[n], 2)]
+                                   for n in methods), []) + ["", ""])
     caption = (f"**Table II from rendered stereo** (cm; camera {setup.height * 100:.1f} cm, pitch "
-               f"{np.degrees(setup.pitch):.0f} deg, sea Hs {setup.hs * 100:.1f} cm, {samples.variant}). "
-               f"Average error ratio: raw {100 * avg['raw']:.2f} %, Eq. 5 {100 * avg['eq5']:.2f} %, "
-               f"exact {100 * avg['exact']:.2f} % (paper: 74.38 % raw, 11.91 % rectified from its "
-               "table). Samples are medians over each top's valid pixels, one per wave phase.")
+               f"{np.degrees(setup.pitch):.0f} deg, sea Hs {setup.hs * 100:.1f} cm, matcher "
+               f"{setup.chain.matcher}, {samples.variant}). Average error ratio: "
+               + ", ".join(f"{n} {100 * avg[n]:.2f} %" for n in methods)
+               + " (paper: 74.38 % raw, 11.91 % rectified from its table). Samples are medians "
+               "over each top's matched interior pixels, one per wave phase."
+               + (f" **Not in the average (no top pixels matched): {', '.join(missing)} cm.**"
+                  if missing else ""))
     write_table(out_dir, "table2_sim", header, rows, caption)
-    _figure(out_dir, truth_cm, cols, save_figure)
-    return {"average_ratio": avg, "pixels_min": float(np.nanmin(samples.pixels))}
+    _figure(out_dir, truth_cm, cols, setup, save_figure)
+    return {"average_ratio": avg, "pixels_min": float(np.nanmin(samples.pixels)),
+            "benchmarks_missing_cm": [float(m) for m in missing]}
 
 
-def _figure(out_dir, truth_cm, cols, save_figure):
+def _figure(out_dir, truth_cm, cols, setup: Table2Setup, save_figure):
     import matplotlib.pyplot as plt
-    from pathlib import Path
 
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(truth_cm, truth_cm, "k--", label="benchmark (truth)")
-    for name, marker in (("raw", "o"), ("eq5", "s"), ("exact", "^")):
+    for name, marker in zip(cols, "os^vD<>ph*"):
         mean, std, _ = cols[name]
         ax.errorbar(truth_cm, mean, std, fmt=marker + "-", capsize=3, label=name)
     ax.set(xlabel="benchmark depth (cm)", ylabel="measured depth (cm)",
-           title="Table II simulated: raw, Eq. 5 and exact")
+           title=f"Table II simulated: h {setup.height * 100:.1f} cm, pitch "
+                 f"{np.degrees(setup.pitch):.0f} deg, Hs {setup.hs * 100:.1f} cm")
     ax.legend()
     ax.grid(alpha=0.3)
     save_figure(fig, Path(out_dir) / "figures" / "table2_sim.png")

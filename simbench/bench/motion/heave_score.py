@@ -1,7 +1,10 @@
-"""Algorithm 1 scored against the truth: R_h from the simulated IMU against the true heave
-range of the IMU site over the same segment (the last T = 1/f seconds the estimate
-integrated), every 0.1 s, for noisy and clean streams, the paper's nominal gravity
-subtraction and the debiased variant (window mean), and windows of 1, 2 and 4 s.
+"""Heave estimators scored against the truth: each configured estimator (registry stage
+``heave_estimators``; built-ins: Algorithm 1 as printed, debiased, online) gives R_h from
+the simulated IMU over an analysis window ending every 0.1 s; the truth is the range of the
+vertical displacement of the hull's centre of flotation (the body origin: the waterplane
+centre at rest) over the same window (DESIGN.md section 8). Noisy and clean IMU streams,
+windows of 1, 2 and 4 s. The estimator sees the accelerometer and the gyro (interpolated
+onto the accelerometer's stamps) in the IMU frame.
 """
 
 from __future__ import annotations
@@ -10,13 +13,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simbench.algorithms.heave import estimate
-
 from simbench.bench.motion.simulate import SimRun
+from simbench.bench.registry import HEAVE_ESTIMATOR, resolve
+from simbench.scenes.imu import interp_rows
 
 WINDOWS_S = (1.0, 2.0, 4.0)
-GRAVITY = {"nominal": -9.80665, "mean": "mean"}
-MA_SAMPLES = 5
+STEP_S = 0.1
 
 
 @dataclass(frozen=True, eq=False)
@@ -39,53 +41,63 @@ class HeaveSeries:
                 "mean_true_m": mean_true, "n": int(e.size)}
 
 
-def series(run: SimRun, window_s: float, gravity, clean: bool, step_s: float = 0.1) -> HeaveSeries:
-    """R_h every ``step_s`` from the accelerometer's Z axis (sensor frame, ~ -g at rest)."""
-    acc = run.streams.accel
-    z = (acc.clean if clean else acc.values)[:, 2]
-    fs = acc.rate_hz
-    t = run.trajectory.t[0] + np.arange(z.size) / fs
+def imu_window_inputs(run: SimRun, clean: bool) -> tuple[np.ndarray, np.ndarray, float]:
+    """(acc (N, 3) m/s^2, gyro (N, 3) rad/s on the accelerometer's stamps, fs Hz), IMU frame."""
+    acc, gyr = run.streams.accel, run.streams.gyro
+    a = acc.clean if clean else acc.values
+    g = interp_rows(acc.t_ns, gyr.t_ns, gyr.clean if clean else gyr.values)
+    return a, g, acc.rate_hz
+
+
+def series(run: SimRun, estimator: str, window_s: float, clean: bool,
+           step_s: float = STEP_S) -> HeaveSeries:
+    """R_h of ``estimator`` (a registered name or "module:function") over the last
+    ``window_s`` every ``step_s``, and the true range of the centre of flotation's heave over
+    the same window."""
+    fn = resolve(HEAVE_ESTIMATOR, estimator)
+    acc, gyro, fs = imu_window_inputs(run, clean)
+    t = run.trajectory.t[0] + np.arange(acc.shape[0]) / fs
     n, step = int(round(window_s * fs)), max(1, int(round(step_s * fs)))
-    heave = run.trajectory.imu_heave
+    tr = run.trajectory
     ts, est, true = [], [], []
-    for i in range(n, z.size + 1, step):
-        h = estimate(z[i - n:i], fs, window_s, MA_SAMPLES, gravity=gravity)
+    for i in range(n, acc.shape[0] + 1, step):
         t_end = t[i - 1]
-        seg = (run.trajectory.t >= t_end - h.period_s) & (run.trajectory.t <= t_end)
+        seg = (tr.t > t_end - window_s) & (tr.t <= t_end)
         ts.append(t_end)
-        est.append(h.range_m)
-        true.append(float(np.ptp(heave[seg])) if seg.any() else 0.0)
+        est.append(float(fn(acc[i - n:i], gyro[i - n:i], fs)))
+        true.append(float(np.ptp(tr.heave[seg])) if seg.any() else 0.0)
     return HeaveSeries(np.array(ts), np.array(est), np.array(true))
 
 
-def score(run: SimRun) -> list[dict]:
-    """One row per (noise, gravity, window): bias, MAE and relative error of R_h."""
+def score(run: SimRun, estimators: tuple[str, ...]) -> list[dict]:
+    """One row per (estimator, noise, window): bias, MAE and relative error of R_h."""
     rows = []
-    for clean in (False, True):
-        for gname, gravity in GRAVITY.items():
+    for name in estimators:
+        for clean in (False, True):
             for w in WINDOWS_S:
-                s = series(run, w, gravity, clean).stats()
-                rows.append({"preset": run.preset.name, "imu": "clean" if clean else "noisy",
-                             "gravity": gname, "window_s": w, **s})
+                s = series(run, name, w, clean).stats()
+                rows.append({"preset": run.preset.name, "estimator": name,
+                             "imu": "clean" if clean else "noisy", "window_s": w, **s})
     return rows
 
 
-def figure(path, runs: list[SimRun], window_s: float = 2.0) -> None:
-    """Estimated vs true R_h over time, debiased and nominal, noisy IMU, one panel per run."""
+def figure(path, runs: list[SimRun], estimators: tuple[str, ...], window_s: float = 2.0) -> None:
+    """Each estimator's R_h against the truth over time, noisy IMU, one panel per run."""
     import matplotlib.pyplot as plt
 
     from simbench.io import save_figure
 
     fig, axes = plt.subplots(len(runs), 1, figsize=(9, 3 * len(runs)), squeeze=False)
     for ax, run in zip(axes[:, 0], runs):
-        mean = series(run, window_s, "mean", clean=False)
-        nominal = series(run, window_s, -9.80665, clean=False)
-        ax.plot(mean.t, 100 * mean.true, "k-", label="true range of the IMU site")
-        ax.plot(mean.t, 100 * mean.estimated, label="Algorithm 1, window mean removed")
-        ax.plot(nominal.t, 100 * nominal.estimated, alpha=0.6, label="Algorithm 1, nominal g")
+        got = {name: series(run, name, window_s, clean=False) for name in estimators}
+        first = next(iter(got.values()))
+        ax.plot(first.t, 100 * first.true, "k-", label="true range, centre of flotation")
+        for name, s in got.items():
+            ax.plot(s.t, 100 * s.estimated, alpha=0.8, label=name)
         ax.set(title=f"{run.preset.name}: R_h over {window_s:g} s windows (noisy IMU)",
                xlabel="time (s)", ylabel="R_h (cm)")
-        top = max(np.percentile(100 * mean.true, 99), np.percentile(100 * mean.estimated, 99))
+        top = max(np.percentile(100 * s.estimated, 99) for s in (first, *got.values()))
+        top = max(top, np.percentile(100 * first.true, 99))
         ax.set_ylim(0, 2.0 * top)
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)

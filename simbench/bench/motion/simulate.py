@@ -118,9 +118,14 @@ def write_euroc_imu(out_dir: Path | str, run: SimRun) -> list[Path]:
         return writer.close()
 
 
-def run_simulation(preset: Preset, duration_s: float, out_dir: Path | str, seed: int = 0) -> dict:
+def run_simulation(preset: Preset, duration_s: float, out_dir: Path | str, seed: int = 0,
+                   estimators: tuple[str, ...] | None = None) -> dict:
     """Simulate, write the EuRoC IMU/ground-truth files, Table III beside the paper's row,
-    Algorithm 1's scores (table + figure), metrics.json and report.md; the metrics."""
+    each heave estimator's scores (table + figure; default: the built-ins), metrics.json and
+    report.md; the metrics (with the estimators' code identities)."""
+    from simbench.bench.config import DEFAULT_HEAVE_ESTIMATORS
+    from simbench.bench.registry import HEAVE_ESTIMATOR, identities
+
     from simbench.bench.motion import heave_score, table3
     from simbench.io import write_json, write_table
 
@@ -134,15 +139,17 @@ def run_simulation(preset: Preset, duration_s: float, out_dir: Path | str, seed:
                         f"**Table III ({preset.name}, {duration_s:g} s, seed {seed}) beside the "
                         f"paper's {preset.paper_row} row** (acc in m/s^2, sensor frame; offset = "
                         "Algorithm 1's R over 1 s windows, cm; angles in deg, roll/pitch/yaw).")
-    rows = heave_score.score(run)
-    keys = ["imu", "gravity", "window_s", "bias_m", "mae_m", "relative_error", "mean_true_m"]
+    estimators = tuple(estimators or DEFAULT_HEAVE_ESTIMATORS)
+    rows = heave_score.score(run, estimators)
+    keys = ["estimator", "imu", "window_s", "bias_m", "mae_m", "relative_error", "mean_true_m"]
     write_table(out, f"heave_{preset.name}", keys,
                 [[r[k] if not isinstance(r[k], float) else round(r[k], 5) for k in keys] for r in rows],
-                f"**Algorithm 1 against the true heave range, {preset.name}** (m; the true range "
-                "is of the IMU site over the segment the estimate integrated).")
-    heave_score.figure(out / "figures" / f"heave_{preset.name}.png", [run])
+                f"**Heave estimators against the true heave range, {preset.name}** (m; the true "
+                "range is the centre of flotation's over the same analysis window).")
+    heave_score.figure(out / "figures" / f"heave_{preset.name}.png", [run], estimators)
     metrics = {"preset": preset.name, "duration_s": duration_s, "seed": seed,
-               "table3": t3.rows, "heave": rows}
+               "table3": t3.rows, "heave": rows,
+               "code": {"heave_estimators": identities(HEAVE_ESTIMATOR, estimators)}}
     _report(out, preset, duration_s, seed)
     write_json(out / "metrics.json", metrics)
     return metrics

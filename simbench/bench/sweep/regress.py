@@ -4,8 +4,11 @@ committed baseline under per-metric tolerances.
 Metrics are flattened to ``<case label>/<method>/<metric>`` paths. Each metric family has a
 direction (is higher worse?) and an absolute tolerance; a change beyond the tolerance in the
 bad direction is a REGRESSION, in the good direction "better" (rewrite the baseline with
-``--update`` to keep it). The run goes to a fresh folder: sweep caches are keyed by config,
-not by code, so reusing them would hide the very change being tested.
+``--update`` to keep it). The run goes to a fresh folder (case caches are keyed by config and
+code identity, but a regression run should never depend on what a folder happens to hold).
+Any sweep experiment can be a regression suite: a user's package keeps its own TOML and
+baseline (``simbench regress --experiment FILE --baseline FILE``). Method names are part of
+the metric paths, so a plug-in is compared under its own name.
 """
 
 from __future__ import annotations
@@ -13,6 +16,8 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+
+from simbench.errors import ConfigError
 
 # (suffix, higher_is_worse, absolute tolerance)
 TOLERANCES = (
@@ -102,10 +107,31 @@ def table(verdicts: list[Verdict], only_changes: bool = False) -> str:
     return "\n".join(lines)
 
 
+def read_baseline(path: Path) -> dict:
+    """The baseline document at ``path``; ConfigError (one line) if unreadable or malformed."""
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as err:
+        raise ConfigError(f"--baseline: cannot read {path}: {err}") from None
+    metrics = doc.get("metrics") if isinstance(doc, dict) else None
+    if not isinstance(metrics, dict) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in metrics.values()):
+        raise ConfigError(f"--baseline: {path} has no 'metrics' mapping of numbers")
+    return doc
+
+
 def load_baseline(path: Path) -> dict[str, float]:
-    return json.loads(Path(path).read_text())["metrics"]
+    """The baseline's flattened metrics."""
+    return read_baseline(path)["metrics"]
 
 
-def baseline_document(metrics: dict[str, float], experiment: str) -> dict:
-    return {"experiment": experiment, "metrics": metrics,
-            "tolerances": {s: {"higher_is_worse": w, "abs": t} for s, w, t in TOLERANCES}}
+def baseline_document(metrics: dict[str, float], experiment: str, run: dict | None = None) -> dict:
+    """What ``--update`` writes: the metrics, tolerances, and what produced them (render
+    variants seen, the algorithms' code identities)."""
+    doc = {"experiment": experiment, "metrics": metrics,
+           "tolerances": {s: {"higher_is_worse": w, "abs": t} for s, w, t in TOLERANCES}}
+    if run is not None:
+        cases = run.get("cases", {}).values()
+        doc["variants"] = sorted({(c["metrics"] or {}).get("variant", "") for c in cases} - {""})
+        doc["code"] = run.get("code", {})
+    return doc

@@ -1,0 +1,1 @@
+"""Example simbench plug-ins (see examples/plugin/README.md)."""

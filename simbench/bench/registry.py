@@ -1,0 +1,240 @@
+"""One registry for everything a config can name (DESIGN.md section 4).
+
+Plug-in stages, each an entry-point group (simbench's own built-ins are registered through
+the same groups in its pyproject, so built-ins and third-party code take one path), and any
+``"package.module:function"`` string in a config:
+
+- ``simbench.matchers``: ``matcher(left, right) -> disparity``;
+- ``simbench.depth_methods``: ``method(points_w, rig, *, n_water, surface=None) -> points_w``;
+- ``simbench.heave_estimators``: ``estimator(acc, gyro, fs) -> float``.
+
+Experiment kinds: ``EXPERIMENTS`` (kind -> config model, runner, whether it sweeps, what it
+writes), plus third-party kinds through the entry-point group ``simbench.experiments``
+(each entry point names an ``ExperimentKind``). Everything is loaded lazily, by import path.
+
+Code identity: ``identity(stage, name)`` names the function and hashes the source files of
+the package that defines it (every ``.py`` and data file under its top-level package, or the
+single module file), with the distribution's name and version where it has one. Sweep cases
+put these identities in their cache key, so editing an algorithm reruns its cases.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import sys
+from dataclasses import dataclass
+from functools import lru_cache, reduce
+from importlib import metadata
+from pathlib import Path
+from typing import Callable
+
+from simbench.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class Stage:
+    """A plug-in stage: the config field that names it, its entry-point group, its contract."""
+
+    field: str
+    group: str
+    contract: str
+
+
+MATCHER = Stage("matcher", "simbench.matchers",
+                "matcher(left, right) -> disparity: (H, W) uint8 rectified images -> (H, W) "
+                "float32 px, NaN where invalid")
+DEPTH_METHOD = Stage("methods", "simbench.depth_methods",
+                     "method(points_w, rig, *, n_water, surface=None) -> points_w: stereo points "
+                     "(..., 3) in W as the camera reports them -> true points (..., 3) in W, "
+                     "NaN where none")
+HEAVE_ESTIMATOR = Stage("heave_estimators", "simbench.heave_estimators",
+                        "estimator(acc, gyro, fs) -> float: (N, 3) specific force m/s^2 and "
+                        "(N, 3) rad/s in the IMU frame, oldest first -> heave range, m")
+STAGES = (MATCHER, DEPTH_METHOD, HEAVE_ESTIMATOR)
+
+
+def load_object(target: str, what: str = "target"):
+    """The object named by ``"package.module:attr"``; ConfigError if it cannot be loaded."""
+    module, sep, attr = target.partition(":")
+    if not (module and sep and attr):
+        raise ConfigError(f"{what} must look like 'package.module:function', got {target!r}")
+    try:
+        return reduce(getattr, attr.split("."), importlib.import_module(module))
+    except (ImportError, AttributeError) as err:
+        raise ConfigError(f"{what} {target!r} cannot be loaded: {err}") from None
+
+
+@lru_cache(maxsize=None)
+def registered(group: str) -> dict[str, str]:
+    """``{name: "module:attr"}`` of an entry-point group, sorted by name."""
+    return {ep.name: ep.value for ep in sorted(metadata.entry_points(group=group),
+                                               key=lambda ep: ep.name)}
+
+
+def _available(stage: Stage) -> str:
+    names = ", ".join(registered(stage.group)) or "none (is simbench installed? pip install -e .)"
+    return f"available: {names}, or 'package.module:function'"
+
+
+def target_of(stage: Stage, name: str) -> str:
+    """The import path behind ``name``: a registered name, or ``name`` itself if it is one."""
+    if ":" in name:
+        return name
+    try:
+        return registered(stage.group)[name]
+    except KeyError:
+        raise ConfigError(f"{stage.field}: unknown name {name!r}; {_available(stage)}") from None
+
+
+def resolve(stage: Stage, name: str) -> Callable:
+    """The callable a config's ``name`` stands for; ConfigError (one line) if there is none."""
+    fn = load_object(target_of(stage, name), stage.field)
+    if not callable(fn):
+        raise ConfigError(f"{stage.field}: {name!r} is not callable; expected {stage.contract}")
+    return fn
+
+
+def check_names(stage: Stage, names: tuple[str, ...]) -> tuple[str, ...]:
+    """``names`` if each resolves and none repeats (for config validators); else ValueError."""
+    if len(set(names)) != len(names):
+        raise ValueError(f"names must not repeat, got {list(names)}")
+    for name in names:
+        try:
+            resolve(stage, name)
+        except ConfigError as err:
+            raise ValueError(str(err).split(": ", 1)[1]) from None
+    return names
+
+
+# --- code identity ------------------------------------------------------------------------
+
+SOURCE_SUFFIXES = (".py", ".json", ".xml", ".toml")
+
+
+@lru_cache(maxsize=None)
+def _package_files(top: str) -> tuple[Path, tuple[Path, ...]]:
+    """(root, source files) of the top-level module or package ``top``."""
+    module = sys.modules.get(top) or importlib.import_module(top)
+    paths = list(getattr(module, "__path__", []))
+    if not paths:
+        file = Path(module.__file__)
+        return file.parent, (file,)
+    files = sorted(p for root in paths for p in Path(root).rglob("*")
+                   if p.suffix in SOURCE_SUFFIXES and "__pycache__" not in p.parts)
+    return Path(paths[0]).parent, tuple(files)
+
+
+def source_hash(top: str) -> str:
+    """16 hex chars of sha256 over the relative paths and bytes of ``top``'s source files."""
+    root, files = _package_files(top)
+    h = hashlib.sha256()
+    for f in files:
+        h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
+@lru_cache(maxsize=None)
+def _distribution(top: str) -> str | None:
+    names = metadata.packages_distributions().get(top) or []
+    if not names:
+        return None
+    return f"{names[0]} {metadata.version(names[0])}"
+
+
+def identity(stage: Stage, name: str) -> dict:
+    """What a config's ``name`` runs: its import path, package, distribution and source hash."""
+    fn = resolve(stage, name)
+    module = getattr(fn, "__module__", None) or target_of(stage, name).partition(":")[0]
+    top = module.split(".")[0]
+    return {"target": f"{module}:{getattr(fn, '__qualname__', name)}", "package": top,
+            "distribution": _distribution(top), "source_sha256": source_hash(top)}
+
+
+def identities(stage: Stage, names) -> dict[str, dict]:
+    """``{name: identity}`` for each name."""
+    return {name: identity(stage, name) for name in names}
+
+
+# --- experiment kinds ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ExperimentKind:
+    """One experiment kind.
+
+    config: ``"module:Class"`` of its pydantic config model (with a ``kind`` literal field);
+    runner: ``"module:function"`` called as ``run(cfg, out: Path, ctx: RunContext) -> dict``
+        of metrics (JSON-serialisable);
+    sweeps: whether it runs cases on ``--workers`` / ``--scheduler`` (others ignore them);
+    writes: what it writes under OUT besides metrics.json and report.md;
+    own_report: the runner writes report.md itself (else a resolved-config report is made);
+    summary: optional ``"module:function"``, ``summary(metrics) -> list[str]`` of lines the
+        CLI prints after a run.
+    """
+
+    config: str
+    runner: str
+    sweeps: bool = False
+    writes: tuple[str, ...] = ()
+    own_report: bool = False
+    summary: str | None = None
+
+
+_CFG = "simbench.bench.config"
+_EXP = "simbench.bench.experiments"
+EXPERIMENTS: dict[str, ExperimentKind] = {
+    "paper_replication": ExperimentKind(
+        f"{_CFG}:PaperReplication", f"{_EXP}.paper_replication:run",
+        writes=("tables/table2.*", "tables/table4.*", "figures/fig9.png", "figures/fig10.png",
+                "tables/eq5_error.*", "figures/eq5_error.png"),
+        own_report=True, summary=f"{_EXP}.paper_replication:summary_lines"),
+    "table2_sim": ExperimentKind(f"{_CFG}:Table2Sim", f"{_EXP}.table2_sim:run",
+                                 writes=("tables/table2_sim.*", "figures/table2_sim.png")),
+    "table4_sim": ExperimentKind(f"{_CFG}:Table4Sim", f"{_EXP}.table4_sim:run",
+                                 writes=("tables/table4_sim.*",)),
+    "table3_sim": ExperimentKind(f"{_CFG}:Table3Sim", f"{_EXP}.table3_sim:run",
+                                 writes=("<preset>/ (EuRoC IMU files, Table III, heave scores)",)),
+    "fig11_scans": ExperimentKind(f"{_CFG}:Fig11Scans", f"{_EXP}.fig11_scans:run",
+                                  writes=("tables/fig11_scans.*", "tables/fig11_depth.*",
+                                          "figures/fig11_<method>.png")),
+    "dataset": ExperimentKind(f"{_CFG}:DatasetExperiment", f"{_EXP}.dataset:run",
+                              writes=("dataset/ (EuRoC layout)",)),
+    "sweep_height_pitch": ExperimentKind(
+        f"{_CFG}:SweepHeightPitch", f"{_EXP}.sweep_height_pitch:run", sweeps=True,
+        writes=("cases/<hash>/", "events.jsonl", "tables/sweep_height_pitch.*",
+                "figures/sweep_*.png")),
+    "regression": ExperimentKind(
+        f"{_CFG}:Regression", f"{_EXP}.sweep_height_pitch:run", sweeps=True,
+        writes=("cases/<hash>/", "events.jsonl", "tables/sweep_height_pitch.*",
+                "figures/sweep_*.png")),
+}
+EXPERIMENT_GROUP = "simbench.experiments"
+
+
+def experiment_kinds() -> dict[str, ExperimentKind]:
+    """Every kind: simbench's and those of the ``simbench.experiments`` entry-point group."""
+    kinds = dict(EXPERIMENTS)
+    for name, target in registered(EXPERIMENT_GROUP).items():
+        kind = load_object(target, f"experiment kind {name!r}")
+        if not isinstance(kind, ExperimentKind):
+            raise ConfigError(f"entry point {name!r} in {EXPERIMENT_GROUP} must name an "
+                              f"ExperimentKind, got {type(kind).__name__}")
+        kinds.setdefault(name, kind)
+    return kinds
+
+
+def experiment_kind(kind: str) -> ExperimentKind:
+    """The registered kind; ConfigError listing the kinds if there is none."""
+    kinds = experiment_kinds()
+    if kind not in kinds:
+        raise ConfigError(f"kind: unknown experiment kind {kind!r}; available: {', '.join(kinds)}")
+    return kinds[kind]
+
+
+@dataclass(frozen=True)
+class RunContext:
+    """How a run was asked to execute: local ``workers`` or a Dask ``scheduler`` (sweeps)."""
+
+    workers: int | None = None
+    scheduler: str | None = None
