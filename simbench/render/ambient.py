@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .sky import Sky, fresnel_unpolarised, _without_sun
+from .sky import Sky, fresnel_unpolarised, without_sun
 
 N_THETA = 360
 N_Z = np.linspace(-1.0, 1.0, 41)
@@ -71,7 +71,7 @@ def _irradiance(radiance: np.ndarray, theta: np.ndarray, dtheta: float) -> np.nd
 
 def _sky_at(sky: Sky, theta: np.ndarray) -> np.ndarray:
     d = np.stack([np.sin(theta), np.zeros_like(theta), np.cos(theta)], -1)
-    return _without_sun(sky, d)
+    return without_sun(sky, d)
 
 
 def _environments(sky: Sky, n: float, l_up: np.ndarray):

@@ -48,7 +48,7 @@ class Sky:
     def radiance(self, directions: np.ndarray) -> np.ndarray:
         """Radiance (..., 3) arriving from unit ``directions`` (..., 3) in W."""
         d = np.asarray(directions, float)
-        out = _without_sun(self, d)
+        out = without_sun(self, d)
         sun = (d @ self.sun_direction) >= np.cos(np.radians(self.sun_radius_deg))
         return np.where(sun[..., None], np.array(self.sun_radiance), out)
 
@@ -88,10 +88,10 @@ class Sky:
         weight = np.cos(th) * np.sin(th) * (np.pi / 2 / samples) * (2 * np.pi / (2 * samples))
         if n_water is not None:
             weight = weight * (1.0 - fresnel_unpolarised(np.cos(th), n_water))
-        return np.tensordot(weight, _without_sun(self, d), axes=([0, 1], [0, 1]))
+        return np.tensordot(weight, without_sun(self, d), axes=([0, 1], [0, 1]))
 
 
-def _without_sun(sky: Sky, d: np.ndarray) -> np.ndarray:
+def without_sun(sky: Sky, d: np.ndarray) -> np.ndarray:
     """Sky radiance with the sun disc replaced by the surrounding sky."""
     up = d[..., 2:3]
     t = np.clip(1.0 - up, 0.0, 1.0) ** 3

@@ -24,7 +24,7 @@ from simbench.scenes.disturbance import Gusts, HeadingHold
 from simbench.scenes.bem import HydroCoefficients, default_coefficients, hydro_coefficients
 from simbench.scenes.hull import Hull
 from simbench.scenes.hydro import HydroConfig, HydroKernel
-from simbench.scenes.usv_g import BODY, Mount, _mujoco, build_model, sensor_slices
+from simbench.scenes.usv_g import BODY, Mount, mujoco_module, build_model, sensor_slices
 from simbench.wave import Spectrum, WaveField
 
 DEFAULT_N_COMPONENTS = 64
@@ -245,7 +245,7 @@ class FloatingHull:
             raise ValueError(f"chunk_s must be > 0 s, got {chunk_s!r}")
         n = int(math.floor(duration_s / (stride * self.dt) + 1e-9)) + 1
         per = n if math.isinf(chunk_s) else max(1, int(round(chunk_s * record_hz)))
-        mujoco = _mujoco()
+        mujoco = mujoco_module()
         data = mujoco.MjData(self.model)
         data.qpos[:] = self.initial.qpos
         self.kernel.reset()

@@ -31,7 +31,8 @@ SENSORS = {
 }
 
 
-def _mujoco():
+def mujoco_module():
+    """The mujoco module, imported on first use; ImportError naming the extra if missing."""
     try:
         import mujoco
     except ImportError as err:  # pragma: no cover - depends on the environment
@@ -78,7 +79,7 @@ class Mount:
 
 def _quat(rotation: np.ndarray) -> np.ndarray:
     """Unit quaternion (w, x, y, z) of a rotation matrix."""
-    mujoco = _mujoco()
+    mujoco = mujoco_module()
     quat = np.empty(4)
     mujoco.mju_mat2Quat(quat, np.ascontiguousarray(rotation, dtype=float).ravel())
     return quat
@@ -88,7 +89,7 @@ def build_spec(hull: Hull = Hull(), mount: Mount = Mount(), dt: float = 0.001):
     """The template as a mujoco.MjSpec: the hull's box and inertia, the mount's sites, time step dt (s)."""
     if not (math.isfinite(dt) and 0 < dt <= 0.01):
         raise ValueError(f"dt must be in (0, 0.01] s, got {dt!r}")
-    mujoco = _mujoco()
+    mujoco = mujoco_module()
     spec = mujoco.MjSpec.from_file(str(XML_PATH))
     spec.option.timestep = dt
     spec.option.gravity = [0.0, 0.0, -hull.g]
@@ -110,7 +111,7 @@ def build_model(hull: Hull = Hull(), mount: Mount = Mount(), dt: float = 0.001):
 
 def sensor_slices(model) -> dict[str, slice]:
     """sensor name -> slice of MjData.sensordata."""
-    mujoco = _mujoco()
+    mujoco = mujoco_module()
     out = {}
     for name, width in SENSORS.items():
         i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)

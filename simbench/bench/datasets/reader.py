@@ -17,7 +17,7 @@ import numpy as np
 
 from simbench.scenes.imu import EUROC_IMU_HEADER
 
-from simbench.bench.datasets.writer import CAM_HEADER, FOLDERS, DatasetError, KALIBR_IMU_HEADER, _sha256
+from simbench.bench.datasets.writer import CAM_HEADER, FOLDERS, DatasetError, KALIBR_IMU_HEADER, sha256_file
 from simbench.bench.motion.simulate import GT_HEADER
 
 HEADERS = {**{f"mav0/{f}/data.csv": CAM_HEADER for f in FOLDERS},
@@ -112,7 +112,7 @@ def verify(path: Path | str) -> list[str]:
         p = root / rel
         if not p.is_file():
             problems.append(f"missing: {rel}")
-        elif _sha256(p) != digest:
+        elif sha256_file(p) != digest:
             problems.append(f"corrupt (sha256 mismatch): {rel}")
     for rel, header in HEADERS.items():
         p = root / rel

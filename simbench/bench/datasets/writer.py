@@ -162,7 +162,7 @@ def _versions() -> dict:
     return out
 
 
-def _sha256(path: Path) -> str:
+def sha256_file(path: Path) -> str:
     h = hashlib.sha256()
     with open(path, "rb") as f:
         for block in iter(lambda: f.read(1 << 20), b""):
@@ -335,7 +335,7 @@ def _manifest(root: Path, cfg: GenerateConfig, variant: dict) -> None:
     files = sorted(p for p in root.rglob("*") if p.is_file() and p.name not in ("manifest.json", "COMPLETE"))
     manifest = {"format": "simbench-euroc-1", "config": asdict(cfg), "seed": cfg.seed,
                 "versions": _versions(), "render_variant": variant,
-                "files": {str(p.relative_to(root)): _sha256(p) for p in files}}
+                "files": {str(p.relative_to(root)): sha256_file(p) for p in files}}
     write_json(root / "manifest.json", manifest)
 
 
