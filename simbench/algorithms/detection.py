@@ -90,6 +90,12 @@ class ScanParams:
             raise ValueError(f"min_points must be >= 1, got {self.min_points}")
 
 
+PAPER_SCAN = ScanParams(heave_range=0.0138, draft_change=0.0357, draft=0.065,
+                        safety_coefficient=2.0, min_points=40, max_range=2.5)
+"""The paper's case study (Section V-D, Obj_1): R_h 1.38 cm, D_change 3.57 cm, D_draft
+6.5 cm, S_c 2; scans to 2.5 m, obstacles of at least 40 points."""
+
+
 def _cluster(xy: np.ndarray, mask: np.ndarray, p: ScanParams) -> np.ndarray:
     """Cluster labels (0.., -1 = none) of the masked points on a top-down grid."""
     n = int(np.ceil(p.max_range / p.cell))

@@ -13,6 +13,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from simbench.algorithms import N_WATER
+from simbench.algorithms.detection import PAPER_SCAN
 from simbench.errors import ConfigError
 
 from .registry import DEPTH_METHOD, HEAVE_ESTIMATOR, MATCHER, check_names, experiment_kind, load_object
@@ -115,15 +116,14 @@ class RenderedScene(Chain):
         return self
 
 
-class Table2Sim(RenderedScene):
-    """Table II from rendered stereo (raw vs Eq. 5 vs exact)."""
+class BenchmarkTops(Frozen):
+    """The paper's benchmark tops (Table II depths at the ranges recovered from it): flat box
+    tops at ``depths_cm`` below the water, ``ranges_cm`` / ``bearings_deg`` from the camera's
+    foot, ``top_size_m`` wide, over a seabed at ``seabed_depth_m``."""
 
-    kind: Literal["table2_sim"] = "table2_sim"
-    name: str = "table2_sim"
     depths_cm: tuple[float, ...] = (11.0, 14.0, 17.0, 20.0, 21.0, 29.0, 38.0)
     ranges_cm: tuple[float, ...] = (67.7, 55.6, 50.2, 70.9, 71.1, 56.8, 74.9)
     bearings_deg: tuple[float, ...] = (-27.0, -18.0, -9.0, 0.0, 9.0, 18.0, 27.0)
-    times_s: tuple[float, ...] = Field((0.0, 0.4, 0.8), min_length=1, max_length=50)
     top_size_m: float = Field(0.1, gt=0.01, le=0.5)
     seabed_depth_m: float = Field(0.45, gt=0.05, le=5.0)
 
@@ -134,6 +134,24 @@ class Table2Sim(RenderedScene):
         if any(not 0 < d < self.seabed_depth_m * 100 for d in self.depths_cm):
             raise ValueError(f"depths_cm must lie in (0, {self.seabed_depth_m * 100:g}) cm")
         return self
+
+    def benchmarks_si(self) -> dict:
+        """The tops in SI units: depths_m, ranges_m, bearings_rad (lists), top_size_m,
+        seabed_depth_m."""
+        import numpy as np
+
+        return {"depths_m": [d / 100 for d in self.depths_cm],
+                "ranges_m": [r / 100 for r in self.ranges_cm],
+                "bearings_rad": [float(b) for b in np.radians(self.bearings_deg)],
+                "top_size_m": self.top_size_m, "seabed_depth_m": self.seabed_depth_m}
+
+
+class Table2Sim(RenderedScene, BenchmarkTops):
+    """Table II from rendered stereo (each configured depth method)."""
+
+    kind: Literal["table2_sim"] = "table2_sim"
+    name: str = "table2_sim"
+    times_s: tuple[float, ...] = Field((0.0, 0.4, 0.8), min_length=1, max_length=50)
 
 
 class Table4Sim(Table2Sim):
@@ -154,10 +172,10 @@ class Fig11Scans(RenderedScene):
     pose: Literal["fixed", "hull"] = Field("fixed", description="camera fixed above calm "
                                            "level, or riding the simulated hull of `preset`")
     preset: Literal["pool", "harbor", "pool-v1", "harbor-v1"] = "pool"
-    heave_range_m: float = Field(0.0138, ge=0.0, le=1.0)
-    draft_change_m: float = Field(0.0357, ge=0.0, le=1.0)
-    draft_m: float = Field(0.065, gt=0.0, le=1.0)
-    safety_coefficient: float = Field(2.0, ge=1.0, le=10.0)
+    heave_range_m: float = Field(PAPER_SCAN.heave_range, ge=0.0, le=1.0)
+    draft_change_m: float = Field(PAPER_SCAN.draft_change, ge=0.0, le=1.0)
+    draft_m: float = Field(PAPER_SCAN.draft, gt=0.0, le=1.0)
+    safety_coefficient: float = Field(PAPER_SCAN.safety_coefficient, ge=1.0, le=10.0)
 
 
 class DatasetExperiment(Frozen):
@@ -199,7 +217,7 @@ class Sea(Frozen):
     tp_s: float = Field(1.5, gt=0.2, le=20.0)
 
 
-class SweepHeightPitch(Chain):
+class SweepHeightPitch(Chain, BenchmarkTops):
     """Camera height x pitch x sea state over the paper's benchmark tops (Table II depths)."""
 
     kind: Literal["sweep_height_pitch"] = "sweep_height_pitch"
@@ -212,11 +230,6 @@ class SweepHeightPitch(Chain):
     time_s: float = Field(0.5, ge=0.0, le=600.0)
     resolution: tuple[int, int] = (848, 480)
     spp: int = Field(4, ge=1, le=4096)
-    depths_cm: tuple[float, ...] = (11.0, 14.0, 17.0, 20.0, 21.0, 29.0, 38.0)
-    ranges_cm: tuple[float, ...] = (67.7, 55.6, 50.2, 70.9, 71.1, 56.8, 74.9)
-    bearings_deg: tuple[float, ...] = (-27.0, -18.0, -9.0, 0.0, 9.0, 18.0, 27.0)
-    top_size_m: float = Field(0.1, gt=0.01, le=0.5)
-    seabed_depth_m: float = Field(0.45, gt=0.05, le=5.0)
 
     @model_validator(mode="after")
     def _check(self):
@@ -224,8 +237,6 @@ class SweepHeightPitch(Chain):
             raise ValueError(f"heights_m must lie in [0.01, 2] m, got {self.heights_m}")
         if any(not -10.0 <= p <= 80.0 for p in self.pitches_deg):
             raise ValueError(f"pitches_deg must lie in [-10, 80] deg, got {self.pitches_deg}")
-        if not len(self.depths_cm) == len(self.ranges_cm) == len(self.bearings_deg):
-            raise ValueError("depths_cm, ranges_cm and bearings_deg must have the same length")
         w, h = self.resolution
         if not (32 <= w <= 4096 and 32 <= h <= 4096):
             raise ValueError(f"resolution must be within [32, 4096] px, got {self.resolution}")
@@ -278,7 +289,7 @@ def load_experiment(path: Path | str):
 
 def dump_toml(model: BaseModel) -> str:
     """The fully resolved model as TOML text (tables for nested models)."""
-    data = model.model_dump(mode="json")
+    data = model.model_dump(mode="json", exclude_none=True)  # TOML has no null: None = default
     first = {k: data.pop(k) for k in ("kind", "name") if k in data}
     return _toml_table({**first, **data}, [])
 

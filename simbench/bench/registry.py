@@ -58,11 +58,11 @@ def load_object(target: str, what: str = "target"):
     """The object named by ``"package.module:attr"``; ConfigError if it cannot be loaded."""
     module, sep, attr = target.partition(":")
     if not (module and sep and attr):
-        raise ConfigError(f"{what} must look like 'package.module:function', got {target!r}")
+        raise ConfigError(f"{what}: must look like 'package.module:function', got {target!r}")
     try:
         return reduce(getattr, attr.split("."), importlib.import_module(module))
     except (ImportError, AttributeError) as err:
-        raise ConfigError(f"{what} {target!r} cannot be loaded: {err}") from None
+        raise ConfigError(f"{what}: {target!r} cannot be loaded: {err}") from None
 
 
 @lru_cache(maxsize=None)

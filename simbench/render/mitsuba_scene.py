@@ -12,6 +12,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from simbench.algorithms import N_WATER
 from simbench.algorithms.camera import PinholeCamera, StereoRig
 
 from .meshes import MeshArrays
@@ -29,7 +30,7 @@ class WaterOptics:
     as absorption (no scattering).
     """
 
-    ior: float = 1.333
+    ior: float = N_WATER
     absorption: tuple[float, float, float] = (0.45, 0.07, 0.04)
     turbidity: float = 0.0
 

@@ -16,6 +16,8 @@ ambient irradiance is a cubic in the surface normal's z (``ambient.ambient_fit``
 
 from __future__ import annotations
 
+from simbench.algorithms import N_WATER
+
 NAME = "fresnel_split"
 _REGISTERED: set[str] = set()
 
@@ -33,7 +35,7 @@ def register(mi) -> str:
     class FresnelSplit(mi.SamplingIntegrator):
         def __init__(self, props):
             super().__init__(props)
-            self.eta = props.get("water_ior", 1.333)
+            self.eta = props.get("water_ior", N_WATER)
             self.sigma = mi.Color3f(*_color(props, "sigma_a", (0.3, 0.08, 0.05)))
             self.sun = dr.normalize(mi.Vector3f(props.get("sun_x", 0.5), props.get("sun_y", 0.3),
                                                 props.get("sun_z", 0.8)))

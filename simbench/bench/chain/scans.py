@@ -14,12 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simbench.algorithms.detection import ScanParams, Scans
+from simbench.algorithms.detection import PAPER_SCAN, ScanParams, Scans  # noqa: F401 (re-exported)
 from simbench.algorithms.risk import SafetyLevel, assess
 from simbench.scenes.layout import Layout
 
-PAPER_SCAN = ScanParams(heave_range=0.0138, draft_change=0.0357, draft=0.065,
-                        safety_coefficient=2.0, min_points=40, max_range=2.5)
 MIN_HIT_PIXELS = 10
 COLORS = {"surface": (0.6, 0.2, 0.8), "underwater_raw": (0.95, 0.85, 0.1),
           "underwater_rectified": (0.1, 0.8, 0.3)}

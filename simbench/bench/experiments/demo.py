@@ -10,12 +10,12 @@ the IMU site, true attitude, true depths).
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from simbench.algorithms import N_WATER
-from simbench.algorithms.detection import ScanParams
 from simbench.algorithms.draft import draft_change
 from simbench.algorithms.heave import estimate
 from simbench.bench.chain import scans as fig11
@@ -82,11 +82,10 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
         motion = _motion(run, t, preset)
         rig, frame = _frame(run, layout, t, k, preset, resolution)
         c = process(frame.left, frame.right, rig, chain, N_WATER)
-        params = ScanParams(heave_range=motion["heave_range_est"], draft_change=motion["draft_change_est"],
-                            draft=0.065, safety_coefficient=2.0, min_points=40, max_range=2.5)
-        truth_params = ScanParams(heave_range=motion["heave_range_true"],
-                                  draft_change=motion["draft_change_true"], draft=0.065,
-                                  safety_coefficient=2.0)
+        params = replace(fig11.PAPER_SCAN, heave_range=motion["heave_range_est"],
+                         draft_change=motion["draft_change_est"])
+        truth_params = replace(fig11.PAPER_SCAN, heave_range=motion["heave_range_true"],
+                               draft_change=motion["draft_change_true"])
         want = fig11.expected(layout, truth_params)
         true_p = to_paper_frame(frame.truth.true_points, rig)[..., 2]
         under = frame.truth.valid & frame.truth.underwater

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from simbench.algorithms import N_WATER
 from simbench.algorithms.camera import StereoRig, to_paper_frame
 from simbench.algorithms.refraction import apparent_point, rectify_depth, rectify_exact
 
@@ -55,7 +56,7 @@ def _one_pitch(pitch_deg, r, b, d, h, n_water, eq5_n_water):
 
 
 def error_grid(pitches_deg, ranges_m, bearings_deg, depths_m, h_m: float = 0.085,
-               n_water: float = 1.333, eq5_n_water: float = 1.333) -> ErrorGrid:
+               n_water: float = N_WATER, eq5_n_water: float = N_WATER) -> ErrorGrid:
     """Evaluate raw, Eq. 5 and exact errors on the grid (ranges horizontal from the camera's
     foot, bearings to the left of the heading, depths below flat water; m and degrees)."""
     r, b, d = np.meshgrid(np.asarray(ranges_m, float), np.radians(bearings_deg),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -19,9 +20,8 @@ from simbench.scenes.layout import fig11_layout
 
 
 def _params(cfg) -> ScanParams:
-    return ScanParams(heave_range=cfg.heave_range_m, draft_change=cfg.draft_change_m,
-                      draft=cfg.draft_m, safety_coefficient=cfg.safety_coefficient,
-                      min_points=fig11.PAPER_SCAN.min_points, max_range=fig11.PAPER_SCAN.max_range)
+    return replace(fig11.PAPER_SCAN, heave_range=cfg.heave_range_m, draft_change=cfg.draft_change_m,
+                   draft=cfg.draft_m, safety_coefficient=cfg.safety_coefficient)
 
 
 def run(cfg, out: Path, ctx) -> dict:
@@ -65,7 +65,6 @@ def run_fig11(cfg, out: Path) -> dict:
 def _riding(cfg, rig: StereoRig):
     """The rig on the simulated hull at cfg.time_s (bow mount, height and pitch from the
     config; the hull starts with its bow over the scene's origin), and the hull's waves."""
-    from dataclasses import replace
 
     from simbench.scenes import InitialPose
     from simbench.scenes.presets import get_preset

@@ -34,7 +34,7 @@ TASK = "simbench.bench.experiments.height_pitch:run_case"
 def _frame(cfg: dict):
     b = cfg["benchmarks"]
     layout = benchmark_layout(np.array(b["depths_m"]), np.array(b["ranges_m"]),
-                              np.radians(b["bearings_deg"]), top_size=b["top_size_m"],
+                              np.array(b["bearings_rad"]), top_size=b["top_size_m"],
                               seabed_depth=b["seabed_depth_m"], seed=cfg["seed"])
     rig = StereoRig.d435i(cfg["height_m"], np.radians(cfg["pitch_deg"]),
                           resolution=tuple(cfg["resolution"]))

@@ -16,9 +16,7 @@ from simbench.bench.sweep.cases import Case, run_cases
 
 def cases(cfg) -> list[Case]:
     """One resolved case per (sea, height, pitch), in that order."""
-    bench = {"depths_m": [d / 100 for d in cfg.depths_cm], "ranges_m": [r / 100 for r in cfg.ranges_cm],
-             "bearings_deg": list(cfg.bearings_deg), "top_size_m": cfg.top_size_m,
-             "seabed_depth_m": cfg.seabed_depth_m}
+    bench = cfg.benchmarks_si()
     code = Chain.of(cfg).identities()
     out = []
     for sea in cfg.seas:

@@ -50,12 +50,12 @@ class Table2Setup:
     @classmethod
     def of(cls, cfg) -> "Table2Setup":
         """The setup of a ``table2_sim`` / ``table4_sim`` config (cm, deg -> m, rad)."""
-        return cls(depths=tuple(d / 100 for d in cfg.depths_cm),
-                   ranges=tuple(r / 100 for r in cfg.ranges_cm),
-                   bearings=tuple(np.radians(cfg.bearings_deg)), height=cfg.camera_height_m,
+        b = cfg.benchmarks_si()
+        return cls(depths=tuple(b["depths_m"]), ranges=tuple(b["ranges_m"]),
+                   bearings=tuple(b["bearings_rad"]), height=cfg.camera_height_m,
                    pitch=float(np.radians(cfg.pitch_deg)), hs=cfg.hs_m, tp=cfg.tp_s,
                    times=cfg.times_s, seed=cfg.seed, resolution=tuple(cfg.resolution),
-                   spp=cfg.spp, top_size=cfg.top_size_m, seabed_depth=cfg.seabed_depth_m,
+                   spp=cfg.spp, top_size=b["top_size_m"], seabed_depth=b["seabed_depth_m"],
                    chain=Chain.of(cfg))
 
     def layout(self):

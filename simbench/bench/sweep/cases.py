@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import copy
 import hashlib
-import importlib
 import json
 import multiprocessing
 import os
@@ -27,12 +26,12 @@ from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExe
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
 from dataclasses import dataclass
-from functools import reduce
 from pathlib import Path
 from typing import Callable, Iterator, Literal, Sequence
 
 from tqdm import tqdm
 
+from simbench.bench.registry import load_object
 from simbench.errors import ConfigError
 
 from simbench.io import atomic_write_text, write_json
@@ -125,13 +124,7 @@ class _Outcome:
 
 def load_task(task: str) -> Callable[[dict, Path], dict]:
     """The function named by ``task``, an import path ``"package.module:function"``."""
-    module, sep, name = task.partition(":")
-    if not (module and sep and name):
-        raise ConfigError(f"task must look like 'package.module:function', got {task!r}")
-    try:
-        return reduce(getattr, name.split("."), importlib.import_module(module))
-    except (ImportError, AttributeError) as err:
-        raise ConfigError(f"task {task!r} cannot be loaded: {err}") from None
+    return load_object(task, "task")
 
 
 def _error_text(err: BaseException) -> str:

@@ -1,0 +1,150 @@
+"""The registry: plug-in stages by name or "module:function", code identity, experiment kinds."""
+
+import json
+import sys
+
+import numpy as np
+import pytest
+
+from simbench.algorithms import N_WATER
+from simbench.algorithms.camera import StereoRig, to_paper_frame
+from simbench.algorithms.heave import (algorithm1, algorithm1_debiased, algorithm1_online,
+                                       estimate)
+from simbench.algorithms.refraction import rectify_depth
+from simbench.bench import registry
+from simbench.bench.chain.pipeline import Chain, apply_methods
+from simbench.bench.config import parse_experiment
+from simbench.errors import ConfigError
+
+FIXTURES = "tests.bench.plugin_fixtures"
+RIG = StereoRig.d435i(0.085, np.radians(30))
+
+
+def _points(n=50, seed=0):
+    """Stereo points in W: under water 0.3-1.5 m ahead, some above it."""
+    rng = np.random.default_rng(seed)
+    p = np.column_stack([rng.uniform(0.3, 1.5, n), rng.uniform(-0.4, 0.4, n),
+                         rng.uniform(-0.3, 0.05, n)])
+    return p
+
+
+def test_builtins_resolve_through_their_entry_points():
+    assert registry.resolve(registry.DEPTH_METHOD, "eq5").__name__ == "eq5"
+    assert registry.resolve(registry.MATCHER, "sgbm").__name__ == "match"
+    assert set(registry.registered(registry.HEAVE_ESTIMATOR.group)) >= {
+        "algorithm1", "algorithm1_debiased", "algorithm1_online"}
+
+
+@pytest.mark.parametrize("name, message", [
+    ("nope", "unknown name 'nope'; available: eq5, exact, raw, or 'package.module:function'"),
+    ("no_such_pkg.mod:f", "cannot be loaded"),
+    (f"{FIXTURES}:missing", "cannot be loaded"),
+    (f"{FIXTURES}:NOT_CALLABLE", "not callable"),
+])
+def test_bad_names_are_one_line_config_errors(name, message):
+    with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")) as err:
+        registry.resolve(registry.DEPTH_METHOD, name)
+    assert "\n" not in str(err.value) and str(err.value).startswith("methods: ")
+
+
+def test_builtin_methods_keep_their_contract():
+    pts = _points()
+    out = apply_methods(pts[None], RIG, Chain("sgbm", ("raw", "eq5", "exact")).method_functions())
+    np.testing.assert_array_equal(out["raw"][0], pts)
+    p = to_paper_frame(pts, RIG)
+    want = rectify_depth(p[:, 0], p[:, 1], p[:, 2], RIG.height, n_water=N_WATER)
+    np.testing.assert_allclose(to_paper_frame(out["eq5"][0], RIG)[:, 2], want, atol=1e-12)
+    np.testing.assert_allclose(to_paper_frame(out["eq5"][0], RIG)[:, :2], p[:, :2], atol=1e-12)
+    dry = p[:, 2] <= 0
+    np.testing.assert_allclose(out["exact"][0][dry], pts[dry])          # nothing to correct
+    assert np.all(to_paper_frame(out["exact"][0], RIG)[~dry, 2] > p[~dry, 2])  # deeper
+
+
+def test_a_module_function_method_is_applied_like_a_builtin_and_masked():
+    pts = _points()[None].repeat(2, axis=0)
+    pts[1, :5] = np.nan
+    mask = np.ones(pts.shape[:2], bool)
+    mask[0, :3] = False
+    fn = registry.resolve(registry.DEPTH_METHOD, f"{FIXTURES}:deeper_by_10pct")
+    got = apply_methods(pts, RIG, {"deeper": fn}, mask=mask)["deeper"]
+    assert np.isnan(got[0, :3]).all() and np.isnan(got[1, :5]).all()
+    under = pts[0, 3:, 2] < 0
+    np.testing.assert_allclose(got[0, 3:][under, 2], 1.1 * pts[0, 3:][under, 2])
+
+
+def test_a_method_breaking_the_contract_is_named():
+    fn = registry.resolve(registry.DEPTH_METHOD, f"{FIXTURES}:drops_points")
+    with pytest.raises(ValueError, match="drops"):
+        apply_methods(_points()[None], RIG, {"drops": fn})
+
+
+def test_source_hash_changes_with_one_line_of_the_package(tmp_path, monkeypatch):
+    pkg = tmp_path / "mypkg_for_hash"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "m.py").write_text("K = 1.30\ndef f(points_w, rig, *, n_water, surface=None):\n"
+                              "    return points_w\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    first = registry.identity(registry.DEPTH_METHOD, "mypkg_for_hash.m:f")
+    assert first["target"] == "mypkg_for_hash.m:f" and first["package"] == "mypkg_for_hash"
+    assert first["source_sha256"] == registry.identity(registry.DEPTH_METHOD, "mypkg_for_hash.m:f")["source_sha256"]
+    (pkg / "m.py").write_text((pkg / "m.py").read_text().replace("1.30", "1.20"))
+    assert registry.source_hash("mypkg_for_hash") != first["source_sha256"]
+    sys.modules.pop("mypkg_for_hash.m", None)
+    sys.modules.pop("mypkg_for_hash", None)
+
+
+def test_case_keys_change_with_the_code_identity(monkeypatch):
+    from simbench.bench.experiments.sweep_height_pitch import cases
+
+    cfg = parse_experiment({"kind": "sweep_height_pitch", "heights_m": [0.085], "pitches_deg": [30.0],
+                            "seas": [{"name": "calm"}], "methods": ["raw", f"{FIXTURES}:deeper_by_10pct"]})
+    before = [c.hash for c in cases(cfg)]
+    assert before == [c.hash for c in cases(cfg)]
+    real = registry.source_hash
+    monkeypatch.setattr(registry, "source_hash", lambda top: "edited" if top == "tests" else real(top))
+    after = [c.hash for c in cases(cfg)]
+    assert after != before
+    plain = parse_experiment({**cfg.model_dump(), "methods": ["raw"]})
+    monkeypatch.setattr(registry, "source_hash", real)
+    unchanged = [c.hash for c in cases(plain)]
+    monkeypatch.setattr(registry, "source_hash", lambda top: "edited" if top == "tests" else real(top))
+    assert [c.hash for c in cases(plain)] == unchanged  # cases not using the edited code keep their key
+
+
+def test_a_third_party_experiment_kind_runs_through_the_entry_point_group(tmp_path, monkeypatch):
+    from simbench.bench.runner import run_experiment
+
+    real = registry.registered
+    monkeypatch.setattr(registry, "registered", lambda group: {"toy": f"{FIXTURES}:TOY"}
+                        if group == registry.EXPERIMENT_GROUP else real(group))
+    cfg = parse_experiment({"kind": "toy", "value": 2.5})
+    assert run_experiment(cfg, tmp_path) == {"twice": 5.0}
+    assert json.loads((tmp_path / "toy.json").read_text()) == {"value": 2.5}
+    assert json.loads((tmp_path / "metrics.json").read_text())["kind"] == "toy"
+    assert (tmp_path / "report.md").is_file()
+    with pytest.raises(ConfigError, match="value"):
+        parse_experiment({"kind": "toy", "value": "x"})
+
+
+def _sine_heave(amplitude_m=0.02, f_hz=1.0, fs=250.0, seconds=4.0, bias=0.0):
+    """IMU readings of a pure vertical oscillation z = A sin(2 pi f t), z-down sensor axis."""
+    t = np.arange(int(seconds * fs)) / fs
+    w = 2 * np.pi * f_hz
+    acc = np.zeros((t.size, 3))
+    acc[:, 2] = -(9.80665 - amplitude_m * w**2 * np.sin(w * t)) + bias
+    return acc, np.zeros_like(acc), fs
+
+
+def test_builtin_heave_estimators_recover_a_pure_sine():
+    acc, gyro, fs = _sine_heave()
+    for fn in (algorithm1, algorithm1_debiased, algorithm1_online):
+        assert fn(acc, gyro, fs) == pytest.approx(0.04, rel=0.05), fn.__name__
+    assert algorithm1_debiased(acc, gyro, fs) == estimate(acc[:, 2], fs, 4.0, 5, gravity="mean").range_m
+
+
+def test_nominal_gravity_integrates_a_bias_the_debiased_variants_do_not():
+    acc, gyro, fs = _sine_heave(bias=0.3)
+    assert algorithm1_debiased(acc, gyro, fs) == pytest.approx(0.04, rel=0.05)
+    assert algorithm1_online(acc, gyro, fs) == pytest.approx(0.04, rel=0.05)
+    assert algorithm1(acc, gyro, fs) > 1.2 * 0.04  # the paper's fixed g: the bias shows up
