@@ -27,7 +27,7 @@ class Frozen(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
 
 
-class Chain(Frozen):
+class ChainConfig(Frozen):
     """The algorithms a depth-scoring experiment runs: a matcher and the depth methods, by
     registered name or ``"package.module:function"``; metrics are keyed by these names."""
 
@@ -97,7 +97,7 @@ class PaperReplication(Frozen):
     eq5_error: Eq5ErrorGrid = Eq5ErrorGrid()
 
 
-class RenderedScene(Chain):
+class RenderedScene(ChainConfig):
     """Camera, sea and rendering shared by the rendered experiments (SI units, angles in deg)."""
 
     seed: int = Field(0, ge=0, le=2**32 - 1)
@@ -217,7 +217,7 @@ class Sea(Frozen):
     tp_s: float = Field(1.5, gt=0.2, le=20.0)
 
 
-class SweepHeightPitch(Chain, BenchmarkTops):
+class SweepHeightPitch(ChainConfig, BenchmarkTops):
     """Camera height x pitch x sea state over the paper's benchmark tops (Table II depths)."""
 
     kind: Literal["sweep_height_pitch"] = "sweep_height_pitch"

@@ -52,3 +52,17 @@ def test_regress_cli_without_baseline_is_usage_error(tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text("[1, 2]")
     assert main(["regress", "--baseline", str(bad)]) == 2
+
+
+def test_a_failed_case_is_an_error_never_a_partial_baseline(tmp_path):
+    need_mitsuba()
+    from simbench.cli import main
+
+    exp = tmp_path / "suite" / "regression.toml"
+    exp.parent.mkdir()
+    exp.write_text('kind = "regression"\nheights_m = [0.085]\npitches_deg = [30.0]\n'
+                   'seas = [{name = "calm"}]\nresolution = [212, 120]\nmatcher = "sgbm"\n'
+                   'methods = ["raw", "tests.bench.plugin_fixtures:drops_points"]\n')
+    assert main(["regress", "--experiment", str(exp), "--update", "--workers", "1"]) == 1
+    assert not (exp.parent / "baseline.json").exists()
+    assert main(["run", str(exp), "--out", str(tmp_path / "run"), "--workers", "1"]) == 1

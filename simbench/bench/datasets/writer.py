@@ -267,13 +267,10 @@ def _render_frame(cfg: GenerateConfig, mav: Path, layout, wave_field, rig, k: in
     """Render frame k (time t s, stamp ns) seen by ``rig`` and write its files."""
     import time
 
-    from simbench.render import render_stereo, scene_parts
-    from simbench.render.parts import TRUTH_GRID_M, truth_surface
+    from simbench.bench.chain.frames import render_frame
 
     t0 = time.perf_counter()
-    parts = scene_parts(layout, wave_field, t)
-    frame = render_stereo(parts, rig, cfg.spp, seed=cfg.seed + 2 * k,
-                          surface=truth_surface(wave_field, t, layout.extent, TRUTH_GRID_M))
+    frame = render_frame(layout, rig, wave_field, t, cfg.spp, seed=cfg.seed + 2 * k)
     t1 = time.perf_counter()
     _write_frame(mav, str(ns), frame)
     clock.rendering_s += t1 - t0
