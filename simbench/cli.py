@@ -208,8 +208,10 @@ def cmd_demo(args) -> int:
     metrics = run_demo(out, args.seed)
     for f in metrics["frames"]:
         print(f"t = {f['t_s']:g} s: R_h {100 * f['heave_range_est']:.2f} cm (true "
-              f"{100 * f['heave_range_true']:.2f}), D_change {100 * f['draft_change_est']:.2f} cm "
-              f"(true {100 * f['draft_change_true']:.2f})")
+              f"{100 * f['heave_range_true']:.2f}, wave band {100 * f['heave_range_true_band']:.2f}), "
+              f"D_change {100 * f['draft_change_est']:.2f} cm (true keel-corner drop "
+              f"{100 * f['draft_change_true']:.2f}; Eq. 11 on true angles "
+              f"{100 * f['draft_change_eq11_true_angles']:.2f})")
     print(f"Report: {out / 'report.md'} ({time.perf_counter() - start:.0f} s)")
     return 0
 

@@ -60,6 +60,13 @@ def assess(depth, heave_range, draft_change, draft, safety_coefficient):
     return levels
 
 
+def depth_thresholds(heave_range, draft_change, draft, safety_coefficient) -> tuple[float, float]:
+    """(deepest DEADZONE depth, shallowest SAFE depth) in m, the depths at which ``assess``
+    changes level: D_draft + R_h + D_change and S_c D_draft + R_h + D_change (inputs as there)."""
+    allowance = float(clearance(0.0, heave_range, draft_change))
+    return float(draft) - allowance, float(safety_coefficient) * float(draft) - allowance
+
+
 def _levels(c: np.ndarray, draft: np.ndarray, s_c: np.ndarray) -> np.ndarray:
     """int8 levels from clearance c; DEADZONE wins when S_c = 1; NO_MEASUREMENT where c is NaN."""
     levels = np.where(c >= s_c * draft, SafetyLevel.SAFE, SafetyLevel.SEMISAFE)

@@ -265,6 +265,41 @@ def benchmark_layout(depths_m, ranges_m, bearings_rad, seabed_depth: float = 0.4
     return Layout("benchmark", seabed_depth, boxes, sea_albedo, sea_tex, extent)
 
 
+THRESHOLD_RANGES_M = (0.5, 0.65, 0.8)
+THRESHOLD_BEARINGS_DEG = (-25.0, 0.0, 25.0)
+
+
+def threshold_depths(deadzone_max_m: float, safe_min_m: float, seed: int = 0, per_level: int = 3,
+                     margin_m: float = 0.03, gap_m: float = 0.002) -> np.ndarray:
+    """Top depths (m) that straddle the two risk thresholds: ``per_level`` each just inside
+    DEADZONE (depth in [deadzone_max - margin, deadzone_max - gap]), strictly between
+    (SEMISAFE) and just inside SAFE ([safe_min + gap, safe_min + margin]), seeded, shuffled.
+    deadzone_max_m: the largest depth still graded DEADZONE; safe_min_m: the smallest SAFE."""
+    if not 0 < deadzone_max_m + 2 * gap_m < safe_min_m:
+        raise ValueError(f"need 0 < deadzone_max_m < safe_min_m, got {deadzone_max_m}, {safe_min_m}")
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0x7E5]))
+    levels = [(max(deadzone_max_m - margin_m, 0.01), deadzone_max_m - gap_m),
+              (deadzone_max_m + gap_m, safe_min_m - gap_m),
+              (safe_min_m + gap_m, safe_min_m + margin_m)]
+    depths = np.concatenate([rng.uniform(lo, hi, per_level) for lo, hi in levels])
+    return depths[rng.permutation(depths.size)]
+
+
+def threshold_layout(deadzone_max_m: float, safe_min_m: float, seed: int = 0, per_level: int = 3,
+                     seabed_depth: float = 0.45, top_size: float = 0.1) -> Layout:
+    """Flat-topped boxes whose true top depths straddle the risk thresholds
+    (``threshold_depths``), on a grid of THRESHOLD_RANGES_M x THRESHOLD_BEARINGS_DEG (each
+    further 9 tops on the same grid 0.45 m farther out); ids 1..N in grid order."""
+    depths = threshold_depths(deadzone_max_m, safe_min_m, seed, per_level)
+    cells = [(r, b) for r in THRESHOLD_RANGES_M for b in THRESHOLD_BEARINGS_DEG]
+    ranges = np.array([cells[k % 9][0] + 0.45 * (k // 9) for k in range(depths.size)])
+    bearings = np.radians([cells[k % 9][1] for k in range(depths.size)])
+    lay = benchmark_layout(depths, ranges, bearings, seabed_depth=seabed_depth, seed=seed,
+                           top_size=top_size)
+    return Layout("thresholds", lay.seabed_depth, lay.obstacles, lay.seabed_albedo,
+                  lay.seabed_texture_seed, lay.extent)
+
+
 def fig11_layout(seed: int | np.random.SeedSequence = 0) -> Layout:
     """A scene like the paper's Fig. 11 in the 0.4 m deep pool (ids as in the paper).
 

@@ -83,3 +83,58 @@ def finite_json(x):
     if isinstance(x, float) and x != x:
         return None
     return x
+
+
+OBSTACLE_DEPTH_PERCENTILE = 10.0
+"""An obstacle's measured depth: this low percentile of a method's depth over its matched
+underwater pixels (robust to outliers, yet led by the shallowest part that matters)."""
+MIN_OBSTACLE_PIXELS = 20
+"""An underwater obstacle with fewer matched pixels is 'unseen' and not graded."""
+
+
+def true_obstacle_levels(layout: Layout, params: ScanParams) -> dict[int, SafetyLevel]:
+    """{id: true level} of every underwater obstacle: its top's true depth below the mean
+    water level graded with ``params`` (R_h, D_change, D_draft, S_c): the true dynamic draft
+    is ``draft + heave_range + draft_change`` (pass heave_range = 0 and draft_change = the
+    true draft excursion to grade on a simulated hull's truth)."""
+    return {o.obj_id: SafetyLevel(int(assess(max(-o.top_z, 0.0), params.heave_range,
+                                             params.draft_change, params.draft,
+                                             params.safety_coefficient)))
+            for o in layout.obstacles if o.bottom_z < 0}
+
+
+def predicted_obstacle_levels(depth: np.ndarray, object_ids: np.ndarray, underwater: np.ndarray,
+                              ids, params: ScanParams) -> dict[int, SafetyLevel | None]:
+    """{id: level graded from a method's depth (m in P, H x W)}: its OBSTACLE_DEPTH_PERCENTILE
+    over the obstacle's matched underwater pixels (``underwater``: truth's valid & under
+    water mask), with the estimated R_h, D_change of ``params``; None if unseen."""
+    out = {}
+    for k in ids:
+        d = depth[(object_ids == k) & underwater & np.isfinite(depth)]
+        if d.size < MIN_OBSTACLE_PIXELS:
+            out[k] = None
+            continue
+        measured = max(float(np.percentile(d, OBSTACLE_DEPTH_PERCENTILE)), 0.0)
+        out[k] = SafetyLevel(int(assess(measured, params.heave_range, params.draft_change,
+                                        params.draft, params.safety_coefficient)))
+    return out
+
+
+def obstacle_confusion(true: dict[int, SafetyLevel], predicted: dict[int, SafetyLevel | None]) -> dict:
+    """The 3x3 counts [true level][predicted level] over the seen obstacles and the headline
+    pair: false-safe rate (graded safer than true, among those not truly SAFE) and false-alarm
+    rate (graded more dangerous than true, among those not truly DEADZONE); None where
+    undefined. ``unseen``: obstacles the method could not grade."""
+    m = np.zeros((3, 3), dtype=int)
+    for k, t in true.items():
+        p = predicted.get(k)
+        if p is not None:
+            m[t, p] += 1
+    can_be_safer = m[:2].sum()
+    can_be_worse = m[1:].sum()
+    safer = sum(m[i, j] for i in range(3) for j in range(3) if j > i)
+    worse = sum(m[i, j] for i in range(3) for j in range(3) if j < i)
+    return {"matrix": m.tolist(), "n": int(m.sum()),
+            "unseen": sum(predicted.get(k) is None for k in true),
+            "false_safe_rate": float(safer / can_be_safer) if can_be_safer else None,
+            "false_alarm_rate": float(worse / can_be_worse) if can_be_worse else None}

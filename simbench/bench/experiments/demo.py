@@ -1,11 +1,16 @@
 """``simbench demo``: the harbor preset end to end, scored against the truth.
 
-The hull floats in the harbor sea (MuJoCo); its IMU stream gives the heave range R_h
-(Algorithm 1, window mean removed) and roll / pitch (gravity direction of the smoothed
-acceleration, less the known mount tilt; the window's largest) hence the draft change (Eq. 11); at a few frame
-times the stereo pair riding the hull is rendered (Mitsuba), matched, corrected (Eq. 5 and
-exact), scanned and graded; everything is compared with the truth (true heave range of
-the IMU site, true attitude, true depths).
+The hull floats in the harbor sea (MuJoCo); its IMU stream over the last 2 s gives the
+heave range R_h (Algorithm 1, window mean removed) and roll / pitch (gravity direction of
+the smoothed acceleration, less the known mount tilt; the window's largest) hence the draft
+change (Eq. 11); at a few frame times the stereo pair riding the hull is rendered (Mitsuba),
+matched, corrected (each depth method), scanned and graded.
+
+Truths (``bench.motion.truth``, DESIGN.md section 8), over the same 2 s window: heave, the
+range of the centre of flotation's vertical displacement (in full and in the wave band);
+draft change, the rotation-only drop of the lowest keel corner; dynamic draft, the depth of
+the deepest keel corner below the mean water level. An obstacle's true level grades its
+top's true depth against that dynamic draft with the paper's thresholds.
 """
 
 from __future__ import annotations
@@ -23,7 +28,9 @@ from simbench.bench.chain.frames import render_frame
 from simbench.bench.chain.pipeline import Chain, process, scans_for
 from simbench.bench.chain.scoring import confusion
 from simbench.bench.config import DEFAULT_METHODS
+from simbench.bench.motion.heave_score import heave_truth_band
 from simbench.bench.motion.simulate import simulate
+from simbench.bench.motion.truth import window_truth
 from simbench.io import file_stem, write_json, write_report, write_table
 from simbench.scenes import Hull, InitialPose
 from simbench.scenes.presets import get_preset
@@ -41,8 +48,11 @@ def _attitude_from_imu(acc: np.ndarray, tilt: tuple[float, float], smooth: int =
     return np.arcsin(a[:, 1] / g) - tilt[0], np.arcsin(a[:, 0] / g) - tilt[1]
 
 
-def _motion(run, t: float, preset) -> dict:
-    """Estimated and true heave range (m) and draft change (m) over the window ending at t."""
+def _motion(run, t: float, preset, band_heave: np.ndarray) -> dict:
+    """Estimates from the IMU and the physical truths (m) over the window ending at t:
+    heave range (true: full and wave band), draft change (true: rotation-only keel-corner
+    drop; also Eq. 11 on the true angles, the formula's own error), R_h + D_change against
+    the true dynamic draft excursion."""
     acc = run.streams.accel
     fs = acc.rate_hz
     i = int(round(t * fs))
@@ -50,13 +60,17 @@ def _motion(run, t: float, preset) -> dict:
     est = estimate(win[:, 2], fs, WINDOW_S, 5, gravity="mean")
     roll, pitch = _attitude_from_imu(win, preset.imu_tilt)
     tr = run.trajectory
-    seg = (tr.t > t - est.period_s) & (tr.t <= t)
     hull = Hull()
+    truth = window_truth(tr.t, tr.position, tr.quaternion, hull, t, WINDOW_S, band_heave=band_heave)
     w = (tr.t > t - WINDOW_S) & (tr.t <= t)
-    true_change = float(np.max(draft_change(hull.length_m, hull.width_m, tr.roll[w], tr.pitch[w])))
-    return {"heave_range_est": est.range_m, "heave_range_true": float(np.ptp(tr.imu_heave[seg])),
-            "draft_change_est": float(np.max(draft_change(hull.length_m, hull.width_m, roll, pitch))),
-            "draft_change_true": true_change}
+    change_est = float(np.max(draft_change(hull.length_m, hull.width_m, roll, pitch)))
+    return {"heave_range_est": est.range_m, "heave_range_true": truth.heave_range,
+            "heave_range_true_band": truth.heave_range_band,
+            "draft_change_est": change_est, "draft_change_true": truth.draft_change,
+            "draft_change_eq11_true_angles": float(np.max(draft_change(
+                hull.length_m, hull.width_m, tr.roll[w], tr.pitch[w]))),
+            "draft_excursion_est": est.range_m + change_est,
+            "draft_excursion_true": truth.draft_excursion, "dynamic_draft_true": truth.dynamic_draft}
 
 
 def _frame(run, layout, t: float, k: int, preset, resolution):
@@ -77,15 +91,17 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
     preset = get_preset("harbor")
     run = simulate(preset, max(FRAME_TIMES_S) + 0.1, seed, initial=InitialPose(x_m=-preset.mount.x_m))
     layout = harbor_layout(seed)
+    band_heave, _ = heave_truth_band(run)
     rows, frames = [], []
     for k, t in enumerate(FRAME_TIMES_S):
-        motion = _motion(run, t, preset)
+        motion = _motion(run, t, preset, band_heave)
         rig, frame = _frame(run, layout, t, k, preset, resolution)
         c = process(frame.left, frame.right, rig, chain, N_WATER)
         params = replace(fig11.PAPER_SCAN, heave_range=motion["heave_range_est"],
                          draft_change=motion["draft_change_est"])
-        truth_params = replace(fig11.PAPER_SCAN, heave_range=motion["heave_range_true"],
-                               draft_change=motion["draft_change_true"])
+        # the true level: the top's true depth against the true dynamic draft
+        truth_params = replace(fig11.PAPER_SCAN, heave_range=0.0,
+                               draft_change=motion["draft_excursion_true"])
         want = fig11.expected(layout, truth_params)
         true_p = to_paper_frame(frame.truth.true_points, rig)[..., 2]
         under = frame.truth.valid & frame.truth.underwater
@@ -106,10 +122,20 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
     return metrics
 
 
+def _rel(est: float, true: float) -> float:
+    """Relative error of an estimate, (est - true) / true; NaN for a zero truth."""
+    return (est - true) / true if true else float("nan")
+
+
 def _row(e: dict) -> list:
     f = lambda v: "" if v is None or v != v else round(100 * v, 1)  # noqa: E731
-    row = [e["t_s"], round(100 * e["heave_range_est"], 2), round(100 * e["heave_range_true"], 2),
-           round(100 * e["draft_change_est"], 2), round(100 * e["draft_change_true"], 2)]
+    cm = lambda v: round(100 * v, 2)  # noqa: E731
+    row = [e["t_s"], cm(e["heave_range_est"]), cm(e["heave_range_true"]), cm(e["heave_range_true_band"]),
+           f(_rel(e["heave_range_est"], e["heave_range_true"])),
+           cm(e["draft_change_est"]), cm(e["draft_change_true"]), cm(e["draft_change_eq11_true_angles"]),
+           f(_rel(e["draft_change_est"], e["draft_change_true"])),
+           cm(e["draft_excursion_est"]), cm(e["draft_excursion_true"]),
+           f(_rel(e["draft_excursion_est"], e["draft_excursion_true"]))]
     row += [f(r["false_safe_rate"]) for r in e["risk"].values()]
     for scan in e["scans"].values():
         green = scan["underwater_rectified"]
@@ -118,13 +144,22 @@ def _row(e: dict) -> list:
 
 
 def _tables(out: Path, rows, methods) -> None:
-    header = ["t (s)", "R_h est (cm)", "R_h true (cm)", "D_change est (cm)", "D_change true (cm)"]
+    header = ["t (s)", "R_h est (cm)", "R_h true (cm)", "R_h true, wave band (cm)", "R_h error %",
+              "D_change est (cm)", "D_change true (cm)", "Eq. 11 on true angles (cm)",
+              "D_change error %", "R_h + D_change est (cm)", "dynamic draft excursion true (cm)",
+              "excursion error %"]
     header += [f"false-safe {m} %" for m in methods]
     header += [h for m in methods for h in (f"rectified scan precision % ({m})", f"recall % ({m})")]
     write_table(out, "demo", header, rows,
-                "**Harbor demo, per frame**: heave range and draft change from the IMU against "
-                "the truth; false-safe rate of underwater pixels (true DEADZONE graded safer) "
-                "per depth method; each method's rectified scan against the truly dangerous obstacles.")
+                "**Harbor demo, per frame** (2 s windows): estimates from the IMU beside the "
+                "physical truths. R_h true: range of the centre of flotation's vertical "
+                "displacement (in full, and band-passed to the wave band); D_change true: the "
+                "rotation-only drop of the lowest keel corner (Eq. 11 on the true angles shows "
+                "the formula's own shortfall); excursion true: the deepest keel corner's depth "
+                "below the mean water level minus the rest draft. Errors: (est - true) / true. "
+                "False-safe: share of underwater pixels of true DEADZONE graded safer, per depth "
+                "method; each method's rectified scan against the truly dangerous obstacles "
+                "(graded on the true dynamic draft).")
 
 
 def _report(out: Path, preset, seed: int) -> None:

@@ -2,7 +2,8 @@
 ``heave_estimators``; built-ins: Algorithm 1 as printed, debiased, online) gives R_h from
 the simulated IMU over an analysis window ending every 0.1 s; the truth is the range of the
 vertical displacement of the hull's centre of flotation (the body origin: the waterplane
-centre at rest) over the same window (DESIGN.md section 8). Noisy and clean IMU streams,
+centre at rest) over the same window, in full and band-passed to the sea's wave band
+(``motion.truth``, DESIGN.md section 8). Noisy and clean IMU streams,
 windows of 1, 2 and 4 s. The estimator sees the accelerometer and the gyro (interpolated
 onto the accelerometer's stamps) in the IMU frame.
 """
@@ -14,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from simbench.bench.motion.simulate import SimRun
+from simbench.bench.motion.truth import band_pass, wave_band_hz
 from simbench.bench.registry import HEAVE_ESTIMATOR, resolve
 from simbench.scenes.imu import interp_rows
 
@@ -23,22 +25,47 @@ STEP_S = 0.1
 
 @dataclass(frozen=True, eq=False)
 class HeaveSeries:
-    """Estimated and true R_h (m) at times t (s) for one setting."""
+    """Estimated and true R_h (m) at times t (s) for one setting: ``true`` the full range of
+    the centre of flotation's heave over each window, ``true_band`` its wave-band part."""
 
     t: np.ndarray
     estimated: np.ndarray
     true: np.ndarray
+    true_band: np.ndarray
 
     def stats(self) -> dict:
-        """bias, MAE (m), MAE relative to the mean true range, mean true range, count; all
-        None (n = 0) when the run is shorter than the window."""
+        """Against the full truth: bias, MAE (m), MAE relative to the mean true range, the
+        median of |e| / truth per window, mean true range, count; ``band_*``: the same median
+        and bias against the wave-band truth. All None (n = 0) when the run is shorter than
+        the window."""
         e = self.estimated - self.true
         if not e.size:
-            return {"bias_m": None, "mae_m": None, "relative_error": None, "mean_true_m": None, "n": 0}
+            return {"bias_m": None, "mae_m": None, "relative_error": None, "median_relative_error": None,
+                    "mean_true_m": None, "band_bias_m": None, "band_median_relative_error": None, "n": 0}
         mean_true = float(np.mean(self.true))
+        eb = self.estimated - self.true_band
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel, rel_band = np.abs(e) / self.true, np.abs(eb) / self.true_band
         return {"bias_m": float(np.mean(e)), "mae_m": float(np.mean(np.abs(e))),
                 "relative_error": float(np.mean(np.abs(e)) / mean_true) if mean_true > 0 else None,
-                "mean_true_m": mean_true, "n": int(e.size)}
+                "median_relative_error": _median(rel), "mean_true_m": mean_true,
+                "band_bias_m": float(np.nanmean(eb)) if np.isfinite(eb).any() else None,
+                "band_median_relative_error": _median(rel_band), "n": int(e.size)}
+
+
+def _median(x: np.ndarray) -> float | None:
+    x = x[np.isfinite(x)]
+    return float(np.median(x)) if x.size else None
+
+
+def heave_truth_band(run: SimRun) -> tuple[np.ndarray, tuple[float, float]]:
+    """The centre of flotation's z over the whole run band-passed to the sea's wave band
+    (where the preset's spectrum exceeds 1 % of its peak), and that band (Hz)."""
+    f = np.linspace(0.02, 10.0, 2000)
+    band = wave_band_hz(f, run.preset.spectrum.density(f))
+    tr = run.trajectory
+    fs = 1.0 / float(np.median(np.diff(tr.t)))
+    return band_pass(tr.heave, fs, band), band
 
 
 def imu_window_inputs(run: SimRun, clean: bool) -> tuple[np.ndarray, np.ndarray, float]:
@@ -59,14 +86,16 @@ def series(run: SimRun, estimator: str, window_s: float, clean: bool,
     t = run.trajectory.t[0] + np.arange(acc.shape[0]) / fs
     n, step = int(round(window_s * fs)), max(1, int(round(step_s * fs)))
     tr = run.trajectory
-    ts, est, true = [], [], []
+    band, _ = heave_truth_band(run)
+    ts, est, true, true_band = [], [], [], []
     for i in range(n, acc.shape[0] + 1, step):
         t_end = t[i - 1]
         seg = (tr.t > t_end - window_s) & (tr.t <= t_end)
         ts.append(t_end)
         est.append(float(fn(acc[i - n:i], gyro[i - n:i], fs)))
         true.append(float(np.ptp(tr.heave[seg])) if seg.any() else 0.0)
-    return HeaveSeries(np.array(ts), np.array(est), np.array(true))
+        true_band.append(float(np.ptp(band[seg])) if seg.any() else 0.0)
+    return HeaveSeries(np.array(ts), np.array(est), np.array(true), np.array(true_band))
 
 
 def score(run: SimRun, estimators: tuple[str, ...]) -> list[dict]:

@@ -141,11 +141,14 @@ def run_simulation(preset: Preset, duration_s: float, out_dir: Path | str, seed:
                         "Algorithm 1's R over 1 s windows, cm; angles in deg, roll/pitch/yaw).")
     estimators = tuple(estimators or DEFAULT_HEAVE_ESTIMATORS)
     rows = heave_score.score(run, estimators)
-    keys = ["estimator", "imu", "window_s", "bias_m", "mae_m", "relative_error", "mean_true_m"]
+    keys = ["estimator", "imu", "window_s", "bias_m", "mae_m", "relative_error",
+            "median_relative_error", "band_median_relative_error", "mean_true_m"]
     write_table(out, f"heave_{preset.name}", keys,
                 [[r[k] if not isinstance(r[k], float) else round(r[k], 5) for k in keys] for r in rows],
                 f"**Heave estimators against the true heave range, {preset.name}** (m; the true "
-                "range is the centre of flotation's over the same analysis window).")
+                "range is the centre of flotation's vertical displacement over the same analysis "
+                "window, in full and band-passed to the sea's wave band; relative errors are "
+                "|estimate - truth| / truth).")
     heave_score.figure(out / "figures" / f"heave_{preset.name}.png", [run], estimators)
     metrics = {"preset": preset.name, "duration_s": duration_s, "seed": seed,
                "table3": t3.rows, "heave": rows,
