@@ -218,11 +218,16 @@ class Sea(Frozen):
 
 
 class SweepHeightPitch(ChainConfig, BenchmarkTops):
-    """Camera height x pitch x sea state over the paper's benchmark tops (Table II depths)."""
+    """Camera height x pitch x sea state over flat obstacle tops: by default tops whose true
+    depths straddle the risk thresholds (``scenes.layout.threshold_layout``, a third in each
+    level), or the paper's Table II benchmark tops (``scenario = "table2"``)."""
 
     kind: Literal["sweep_height_pitch"] = "sweep_height_pitch"
     name: str = "sweep_height_pitch"
     seed: int = Field(0, ge=0, le=2**32 - 1)
+    scenario: Literal["thresholds", "table2"] = "thresholds"
+    tops_per_level: int = Field(3, ge=1, le=9, description="thresholds scenario: tops in each "
+                                "true level (DEADZONE / SEMISAFE / SAFE)")
     heights_m: tuple[float, ...] = Field((0.04, 0.085, 0.15, 0.30), min_length=1)
     pitches_deg: tuple[float, ...] = Field((0.0, 15.0, 30.0, 45.0), min_length=1)
     seas: tuple[Sea, ...] = Field((Sea(name="calm"), Sea(name="ripple", hs_m=0.01, tp_s=1.5)),

@@ -266,7 +266,9 @@ def benchmark_layout(depths_m, ranges_m, bearings_rad, seabed_depth: float = 0.4
 
 
 THRESHOLD_RANGES_M = (0.5, 0.65, 0.8)
-THRESHOLD_BEARINGS_DEG = (-25.0, 0.0, 25.0)
+THRESHOLD_BEARINGS_DEG = (-30.0, -10.0, 10.0)
+"""Bearings of the threshold tops (deg, + left): off the left image edge, where a matcher
+searching 128 px of disparity finds no match at low resolutions."""
 
 
 def threshold_depths(deadzone_max_m: float, safe_min_m: float, seed: int = 0, per_level: int = 3,

@@ -39,3 +39,22 @@ def run_toy(cfg, out: Path, ctx) -> dict:
 
 TOY = ExperimentKind(config="tests.bench.plugin_fixtures:ToyConfig",
                      runner="tests.bench.plugin_fixtures:run_toy", writes=("toy.json",))
+
+
+def _exact_scaled(points_w, rig, n_water, factor):
+    from simbench.algorithms.camera import from_paper_frame, to_paper_frame
+    from simbench.algorithms.depth_methods import exact
+
+    p = to_paper_frame(exact(points_w, rig, n_water=n_water), rig)
+    p[..., 2] = np.where(p[..., 2] > 0, factor * p[..., 2], p[..., 2])
+    return from_paper_frame(p, rig)
+
+
+def exact_shallow_10pct(points_w, rig, *, n_water, surface=None):
+    """The exact inverse, then every underwater depth x 0.9 (biased shallow)."""
+    return _exact_scaled(points_w, rig, n_water, 0.9)
+
+
+def exact_deep_10pct(points_w, rig, *, n_water, surface=None):
+    """The exact inverse, then every underwater depth x 1.1 (biased deep)."""
+    return _exact_scaled(points_w, rig, n_water, 1.1)

@@ -1,17 +1,19 @@
-"""The camera height x pitch x sea-state sweep: one case renders the paper's benchmark tops
-(Table II depths at their recovered ranges) seen from one camera pose, runs the chain and
-scores it (DESIGN.md section 8):
+"""The camera height x pitch x sea-state sweep: one case renders flat obstacle tops seen from
+one camera pose (by default tops straddling the risk thresholds, a third in each true level;
+or the paper's Table II benchmarks), runs the chain and scores it (DESIGN.md section 8):
 
-- depth error ratio per benchmark (paper): |median over the top - truth| / truth, for each
+- depth error ratio per top (paper): |median over the top - truth| / truth, for each
   configured depth method (default raw, Eq. 5, exact; plug-ins alike), averaged over the
-  benchmarks in view;
+  tops in view;
 - per-pixel statistics of every valid underwater pixel;
-- the risk confusion matrix per method: predicted level from the estimated depth against
-  the true level from the true depth, both with the paper's R_h, D_change, D_draft and S_c
-  (so it isolates the depth error); headline: the false-safe rate, true DEADZONE graded
-  SEMISAFE or SAFE;
+- risk per obstacle (headline): each underwater obstacle's level graded from the method's
+  depth over its pixels (``chain.scoring``) against its true level from its top's true
+  depth, both with the paper's R_h, D_change, D_draft and S_c (the camera is fixed, so this
+  isolates the depth error): the 3x3 confusion over obstacles, the false-safe rate (graded
+  safer than true) and the false-alarm rate (graded more dangerous); the per-pixel
+  confusion is kept as ``risk_pixels``;
 - precision and recall of each scan (the rectified scan fed by each method) against the
-  truly dangerous benchmarks.
+  truly dangerous tops.
 """
 
 from __future__ import annotations
@@ -25,17 +27,29 @@ from simbench.algorithms.camera import StereoRig, to_paper_frame
 from simbench.bench.chain.frames import jonswap_sea, render_frame, top_masks, top_medians
 from simbench.bench.chain.pipeline import Chain, error_stats, process, scans_for
 from simbench.bench.chain.scans import PAPER_SCAN, expected, score_scans
-from simbench.bench.chain.scoring import confusion, finite_json
-from simbench.scenes.layout import benchmark_layout
+from simbench.algorithms.risk import depth_thresholds
+from simbench.bench.chain.scoring import (confusion, finite_json, obstacle_confusion,
+                                          predicted_obstacle_levels, true_obstacle_levels)
+from simbench.scenes.layout import benchmark_layout, threshold_layout
 
 TASK = "simbench.bench.experiments.height_pitch:run_case"
 
 
-def _frame(cfg: dict):
+def _layout(cfg: dict):
+    """The case's tops: straddling the paper's risk thresholds, or Table II's benchmarks."""
     b = cfg["benchmarks"]
-    layout = benchmark_layout(np.array(b["depths_m"]), np.array(b["ranges_m"]),
-                              np.array(b["bearings_rad"]), top_size=b["top_size_m"],
-                              seabed_depth=b["seabed_depth_m"], seed=cfg["seed"])
+    if cfg["scenario"] == "thresholds":
+        dead, safe = depth_thresholds(PAPER_SCAN.heave_range, PAPER_SCAN.draft_change,
+                                      PAPER_SCAN.draft, PAPER_SCAN.safety_coefficient)
+        return threshold_layout(dead, safe, cfg["seed"], cfg["tops_per_level"],
+                                seabed_depth=b["seabed_depth_m"], top_size=b["top_size_m"])
+    return benchmark_layout(np.array(b["depths_m"]), np.array(b["ranges_m"]),
+                            np.array(b["bearings_rad"]), top_size=b["top_size_m"],
+                            seabed_depth=b["seabed_depth_m"], seed=cfg["seed"])
+
+
+def _frame(cfg: dict):
+    layout = _layout(cfg)
     rig = StereoRig.d435i(cfg["height_m"], np.radians(cfg["pitch_deg"]),
                           resolution=tuple(cfg["resolution"]))
     wave = jonswap_sea(cfg["sea"]["hs_m"], cfg["sea"]["tp_s"], cfg["seed"])
@@ -56,11 +70,15 @@ def run_case(cfg: dict, case_dir: Path) -> dict:
     out = {"variant": frame.variant,
            "benchmarks_visible": int(sum(np.isfinite(v) for v in medians[chain.methods[0]].values())),
            "valid_fraction": float((under & c.matched).sum() / max(under.sum(), 1))}
+    levels = true_obstacle_levels(layout, PAPER_SCAN)
+    out["true_levels"] = [int(np.sum(np.array(list(levels.values())) == k)) for k in range(3)]
     for m in chain.methods:
         ratios = [abs(v - truth[k]) / truth[k] for k, v in medians[m].items() if np.isfinite(v)]
+        predicted = predicted_obstacle_levels(c.depth[m], t.object_ids, under, levels, PAPER_SCAN)
         out[m] = {"error_ratio": float(np.mean(ratios)) if ratios else None,
                   "pixels": error_stats(c.depth[m][under], true_p[under]),
-                  "risk": confusion(true_p[under], c.depth[m][under], PAPER_SCAN)}
+                  "risk": obstacle_confusion(levels, predicted),
+                  "risk_pixels": confusion(true_p[under], c.depth[m][under], PAPER_SCAN)}
     want = expected(layout, PAPER_SCAN)
     out["scans"] = {m: {k: {"precision": v.precision, "recall": v.recall}
                         for k, v in score_scans(scans_for(c, rig, m, PAPER_SCAN),

@@ -25,6 +25,7 @@ def cases(cfg) -> list[Case]:
                 conf = {"height_m": h, "pitch_deg": p, "sea": sea.model_dump(), "seed": cfg.seed,
                         "time_s": cfg.time_s, "resolution": list(cfg.resolution), "spp": cfg.spp,
                         "matcher": cfg.matcher, "methods": list(cfg.methods), "benchmarks": bench,
+                        "scenario": cfg.scenario, "tops_per_level": cfg.tops_per_level,
                         "code": code}
                 out.append(Case(conf, f"{sea.name} h={h * 100:g}cm pitch={p:g}deg"))
     return out
@@ -60,15 +61,20 @@ def run_sweep(cfg, out: Path, workers: int | None = None, scheduler: str | None 
                _get(m, "benchmarks_visible") if m else "", _pct(_get(m, "valid_fraction"))]
         row += [_pct(_get(m, meth, "error_ratio")) for meth in methods]
         row += [_pct(_get(m, meth, "risk", "false_safe_rate")) for meth in methods]
+        row += [_pct(_get(m, meth, "risk", "false_alarm_rate")) for meth in methods]
         row += [_pct(_get(m, "scans", meth, "underwater_rectified", "recall")) for meth in methods]
         rows.append(row)
     header = ["Sea", "Height (cm)", "Pitch (deg)", "Status", "Benchmarks in view", "Valid %"]
     header += [f"{m} error ratio %" for m in methods] + [f"{m} false-safe %" for m in methods]
+    header += [f"{m} false-alarm %" for m in methods]
     header += [f"rectified-scan recall % ({m})" for m in methods]
     write_table(out, "sweep_height_pitch", header, rows,
-                "**Camera height x pitch x sea state** over the Table II benchmark tops. Error "
-                "ratio: |median depth over a top - truth| / truth, averaged over the tops in view; "
-                "false-safe: share of truly DEADZONE underwater pixels graded SEMISAFE or SAFE.")
+                f"**Camera height x pitch x sea state** ({cfg.scenario} tops, {cfg.resolution[0]}x"
+                f"{cfg.resolution[1]} px, {cfg.spp} spp, matcher {cfg.matcher}). Error ratio: |median "
+                "depth over a top - truth| / truth, averaged over the tops in view. Per obstacle, "
+                "graded from the method's depth against its true level (paper's R_h, D_change, "
+                "D_draft, S_c): false-safe = graded safer than true (among those not truly SAFE), "
+                "false-alarm = graded more dangerous (among those not truly DEADZONE).")
     _heatmaps(out, cfg, cs, results)
     failed = [r for r in results if r.status == "failed"]
     return {"cases": per_case, "failed": [f"{r.hash}: {r.error}" for r in failed],
@@ -92,7 +98,9 @@ def _heatmaps(out: Path, cfg, cs, results) -> None:
 
     for name, keys, vmax, label in (("error_ratio", ("error_ratio",), 30.0, "depth error ratio (%)"),
                                     ("false_safe", ("risk", "false_safe_rate"), 100.0,
-                                     "false-safe rate (%)")):
+                                     "false-safe rate per obstacle (%)"),
+                                    ("false_alarm", ("risk", "false_alarm_rate"), 100.0,
+                                     "false-alarm rate per obstacle (%)")):
         methods = tuple(cfg.methods)
         fig, axes = plt.subplots(len(cfg.seas), len(methods), squeeze=False, layout="constrained",
                                  figsize=(3.6 * len(methods), 3.0 * len(cfg.seas)))
@@ -107,5 +115,7 @@ def _heatmaps(out: Path, cfg, cs, results) -> None:
                 ax.set_xticks(range(len(cfg.pitches_deg)), [f"{p:g}" for p in cfg.pitches_deg])
                 ax.set_yticks(range(len(cfg.heights_m)), [f"{h * 100:g}" for h in cfg.heights_m])
                 ax.set(title=f"{meth}, {sea.name}", xlabel="pitch (deg)", ylabel="height (cm)")
+        fig.suptitle(f"{cfg.scenario} tops, {cfg.resolution[0]}x{cfg.resolution[1]} px, "
+                     f"{cfg.spp} spp, matcher {cfg.matcher}", fontsize=9)
         fig.colorbar(im, ax=axes, label=label)
         save_figure(fig, out / "figures" / f"sweep_{name}.png")

@@ -25,6 +25,7 @@ TOLERANCES = (
     ("median_abs", True, 0.0005),
     ("p95_abs", True, 0.002),
     ("false_safe_rate", True, 0.02),
+    ("false_alarm_rate", True, 0.02),
     ("valid_fraction", False, 0.02),
     ("recall", False, 0.01),
     ("precision", False, 0.01),
