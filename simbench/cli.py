@@ -176,6 +176,12 @@ def cmd_regress(args) -> int:
     if args.update and not os.access(baseline.parent if not baseline.exists() else baseline, os.W_OK):
         raise UsageError(f"--baseline: {baseline} is not writable")
     stored = None if args.update else regress.read_baseline(baseline)
+    if stored is not None and not args.allow_variant:
+        from simbench.render.variant import choose_variant
+
+        problem = regress.variant_mismatch(stored, choose_variant().name)
+        if problem:
+            raise UsageError(problem)
     with tempfile.TemporaryDirectory(prefix="simbench-regress-") as tmp:
         out = _writable_dir(args.out) if args.out else Path(tmp)
         metrics = run_experiment(cfg, out, workers=args.workers)
@@ -186,7 +192,7 @@ def cmd_regress(args) -> int:
         return 1
     now = regress.flatten(metrics)
     if args.update:
-        write_json(baseline, regress.baseline_document(now, cfg.name, metrics))
+        write_json(baseline, regress.baseline_document(now, cfg.name, metrics, cfg))
         print(f"baseline written: {baseline} ({len(now)} metrics)")
         return 0
     verdicts = regress.compare(stored["metrics"], now)
@@ -268,6 +274,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="baseline JSON (default: the experiment's `baseline`, else "
                           "baseline.json beside the experiment file)")
     reg.add_argument("--update", action="store_true", help="rewrite the baseline from this run")
+    reg.add_argument("--allow-variant", action="store_true",
+                     help="compare even if this machine renders with another variant than the baseline's")
     reg.add_argument("--all", action="store_true", help="print unchanged metrics too")
     reg.add_argument("--workers", type=int, default=None)
     reg.add_argument("--out", default=None, help="keep the run here (default: a temp folder)")

@@ -214,3 +214,24 @@ def from_paper_frame(points_p: np.ndarray, rig: StereoRig) -> np.ndarray:
     """Points in the paper frame P (..., 3) in m -> world points (..., 3) in m."""
     frame = paper_frame(rig)
     return np.asarray(points_p, float) @ frame.axes.T + frame.origin
+
+
+def body_rotation(roll: float, pitch: float, yaw: float = 0.0) -> np.ndarray:
+    """World-from-body rotation of ZYX angles (rad): roll positive lifts the left side (y),
+    pitch positive puts the bow (x) down, yaw about W z."""
+    cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
+    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    return rz @ ry @ rx
+
+
+def mounted_rig(mount_position_b, mount_pitch: float, roll: float = 0.0, pitch: float = 0.0,
+                *, resolution: tuple[int, int] = D435I_RESOLUTION) -> StereoRig:
+    """The D435i rig as the boat can know it: mounted at ``mount_position_b`` (m, body frame B:
+    x forward, y left, z up from the waterplane centre) pitched down by ``mount_pitch`` (rad),
+    on a hull at the IMU's ``roll`` / ``pitch`` (rad) with its waterplane centre at z = 0
+    (heave unknown) and heading +x."""
+    r = body_rotation(roll, pitch)
+    rig = StereoRig.d435i(0.085, 0.0, resolution=resolution)
+    return rig.moved(r @ np.asarray(mount_position_b, float), r @ look_rotation(mount_pitch))

@@ -248,11 +248,40 @@ class SweepHeightPitch(ChainConfig, BenchmarkTops):
         return self
 
 
+class MotionSuite(Frozen):
+    """The regression suite's motion cases: per preset and seed a hull + IMU run of
+    ``duration_s``, every heave estimator over windows of ``windows_s`` ending every
+    ``step_s``, and the draft-change estimate, against the physical truths. ``presets = []``
+    runs none."""
+
+    presets: tuple[Literal["pool", "harbor", "pool-v1", "harbor-v1"], ...] = ("pool", "harbor")
+    seeds: tuple[int, ...] = Field((0, 1, 2), min_length=1)
+    duration_s: float = Field(20.0, gt=4.0, le=600.0)
+    windows_s: tuple[float, ...] = Field((1.0, 2.0, 4.0), min_length=1)
+    step_s: float = Field(0.5, ge=0.05, le=10.0)
+    heave_estimators: tuple[str, ...] = Field(DEFAULT_HEAVE_ESTIMATORS, min_length=1)
+
+    @field_validator("heave_estimators")
+    @classmethod
+    def _estimators(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        return check_names(HEAVE_ESTIMATOR, v)
+
+    @model_validator(mode="after")
+    def _windows(self):
+        if any(not 0.2 <= w <= self.duration_s / 2 for w in self.windows_s):
+            raise ValueError(f"windows_s must lie in [0.2, duration_s / 2] s, got {self.windows_s}")
+        if any(s < 0 or s > 2**32 - 1 for s in self.seeds):
+            raise ValueError(f"seeds must lie in [0, 2^32 - 1], got {self.seeds}")
+        return self
+
+
 class Regression(SweepHeightPitch):
-    """The CI regression suite: a small height x pitch x sea sweep (``simbench regress``)."""
+    """The CI regression suite (``simbench regress``): a small height x pitch x sea sweep and
+    the ``motion`` cases (heave estimators, draft change; ``[motion] presets = []`` for none)."""
 
     kind: Literal["regression"] = "regression"
     name: str = "regression"
+    motion: MotionSuite = MotionSuite()
     baseline: str | None = Field(None, description="baseline JSON for `simbench regress`, "
                                  "relative to the experiment file (default baseline.json)")
 

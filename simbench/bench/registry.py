@@ -205,7 +205,7 @@ EXPERIMENTS: dict[str, ExperimentKind] = {
         writes=("cases/<hash>/", "events.jsonl", "tables/sweep_height_pitch.*",
                 "figures/sweep_*.png")),
     "regression": ExperimentKind(
-        f"{_CFG}:Regression", f"{_EXP}.sweep_height_pitch:run", sweeps=True,
+        f"{_CFG}:Regression", f"{_EXP}.regression:run", sweeps=True,
         writes=("cases/<hash>/", "events.jsonl", "tables/sweep_height_pitch.*",
                 "figures/sweep_*.png")),
 }

@@ -63,3 +63,24 @@ def test_bad_camera_inputs():
         PinholeCamera(np.zeros(3), np.eye(3), 0, 400, 1, 1, 10, 10)
     with pytest.raises(ValueError, match="baseline"):
         StereoRig.d435i(baseline=0.0)
+
+
+def test_mounted_rig_level_is_the_nominal_rig_moved_to_the_mount():
+    from simbench.algorithms.camera import mounted_rig
+
+    rig = mounted_rig((0.41, 0.0, 0.085), np.radians(25.0))
+    ref = StereoRig.d435i(0.085, np.radians(25.0))
+    np.testing.assert_allclose(rig.left.center, [0.41, 0.0, 0.085], atol=1e-15)
+    np.testing.assert_allclose(rig.left.rotation, ref.left.rotation, atol=1e-15)
+
+
+def test_mounted_rig_pitched_bow_down_lowers_and_tilts_the_camera():
+    from simbench.algorithms.camera import look_rotation, mounted_rig
+
+    beta = np.radians(5.0)
+    rig = mounted_rig((0.41, 0.0, 0.085), np.radians(25.0), pitch=beta)
+    want_z = -0.41 * np.sin(beta) + 0.085 * np.cos(beta)
+    assert rig.left.center[2] == pytest.approx(want_z, abs=1e-12)
+    np.testing.assert_allclose(rig.left.rotation, look_rotation(np.radians(25.0) + beta), atol=1e-12)
+    rolled = mounted_rig((0.41, 0.0, 0.085), 0.0, roll=np.radians(10.0))
+    assert rolled.left.center[2] == pytest.approx(0.085 * np.cos(np.radians(10.0)), abs=1e-12)

@@ -58,3 +58,13 @@ def exact_shallow_10pct(points_w, rig, *, n_water, surface=None):
 def exact_deep_10pct(points_w, rig, *, n_water, surface=None):
     """The exact inverse, then every underwater depth x 1.1 (biased deep)."""
     return _exact_scaled(points_w, rig, n_water, 1.1)
+
+
+SEEN = []
+"""What ``recording_method`` was given: (left camera centre in its W, rotation, surface)."""
+
+
+def recording_method(points_w, rig, *, n_water, surface=None):
+    """Records the rig and surface it is given; returns the points unchanged."""
+    SEEN.append((rig.left.center.copy(), rig.left.rotation.copy(), surface))
+    return np.array(points_w, dtype=float)

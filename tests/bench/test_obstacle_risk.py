@@ -41,7 +41,7 @@ def test_predicted_level_uses_a_low_percentile_of_the_obstacle_pixels():
     ids = np.zeros((10, 10), int)
     ids[:5] = 7
     depth = np.full((10, 10), 0.30)
-    depth[0, :3] = 0.10            # 3 % of the obstacle's 50 pixels: noise, ignored
+    depth[0, :2] = 0.10            # 4 % of the obstacle's 50 pixels: noise, ignored
     depth[1:3] = 0.12              # its shallowest 40 %: what it is graded by
     under = np.ones((10, 10), bool)
     got = predicted_obstacle_levels(depth, ids, under, [7, 8], PAPER_SCAN)

@@ -9,7 +9,7 @@ from simbench.bench.runner import run_experiment
 from ..render.conftest import need_mitsuba
 
 TINY = {"kind": "regression", "heights_m": [0.085], "pitches_deg": [30.0],
-        "seas": [{"name": "calm"}], "resolution": [212, 120]}
+        "seas": [{"name": "calm"}], "resolution": [212, 120], "motion": {"presets": []}}
 
 
 def _metrics(tmp_path, name):
@@ -62,7 +62,48 @@ def test_a_failed_case_is_an_error_never_a_partial_baseline(tmp_path):
     exp.parent.mkdir()
     exp.write_text('kind = "regression"\nheights_m = [0.085]\npitches_deg = [30.0]\n'
                    'seas = [{name = "calm"}]\nresolution = [212, 120]\nmatcher = "sgbm"\n'
-                   'methods = ["raw", "tests.bench.plugin_fixtures:drops_points"]\n')
+                   'methods = ["raw", "tests.bench.plugin_fixtures:drops_points"]\n'
+                   '[motion]\npresets = []\n')
     assert main(["regress", "--experiment", str(exp), "--update", "--workers", "1"]) == 1
     assert not (exp.parent / "baseline.json").exists()
     assert main(["run", str(exp), "--out", str(tmp_path / "run"), "--workers", "1"]) == 1
+
+
+def test_regress_refuses_a_baseline_of_another_render_variant(tmp_path, capsys):
+    from simbench.cli import main
+    from simbench.io import write_json
+
+    exp = tmp_path / "regression.toml"
+    exp.write_text('kind = "regression"\n[motion]\npresets = []\n')
+    write_json(tmp_path / "baseline.json", {"metrics": {"a/eq5/error_ratio": 0.1},
+                                            "variants": ["no_such_variant"]})
+    assert main(["regress", "--experiment", str(exp)]) == 2
+    err = capsys.readouterr().err
+    assert "no_such_variant" in err and "--allow-variant" in err and len(err.strip().splitlines()) == 1
+
+
+def _motion_metrics(tmp_path, name):
+    from simbench.bench.config import MotionSuite
+    from simbench.bench.motion import suite
+
+    cases = suite.cases(MotionSuite(presets=("harbor",), seeds=(1,), duration_s=8.0,
+                                    windows_s=(2.0,), step_s=1.0))
+    return regress.flatten({"cases": {c.hash: {"label": c.label,
+                                               "metrics": suite.run_case(c.config, tmp_path)}
+                                      for c in cases}})
+
+
+def test_regress_catches_a_dropped_zero_mean_step_in_algorithm1(tmp_path, monkeypatch):
+    from simbench.algorithms import heave
+
+    baseline = _motion_metrics(tmp_path, "base")
+    assert any("/heave/algorithm1_online/" in k for k in baseline)
+    assert any(k.endswith("draft/w2s/draft_change/median_relative_error") for k in baseline)
+    assert not regress.failed(regress.compare(baseline, _motion_metrics(tmp_path, "again")))
+    integrate = heave._cumulative_trapezoid
+    monkeypatch.setattr(heave, "_displacement",
+                        lambda acc, fs: integrate(integrate(acc, fs), fs))  # Eq. 7 dropped
+    verdicts = regress.compare(baseline, _motion_metrics(tmp_path, "broken"))
+    assert regress.failed(verdicts)
+    bad = {v.metric for v in verdicts if v.verdict == "REGRESSION"}
+    assert any("/heave/algorithm1_debiased/" in m for m in bad)

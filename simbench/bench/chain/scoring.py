@@ -85,7 +85,7 @@ def finite_json(x):
     return x
 
 
-OBSTACLE_DEPTH_PERCENTILE = 10.0
+OBSTACLE_DEPTH_PERCENTILE = 5.0
 """An obstacle's measured depth: this low percentile of a method's depth over its matched
 underwater pixels (robust to outliers, yet led by the shallowest part that matters)."""
 MIN_OBSTACLE_PIXELS = 20

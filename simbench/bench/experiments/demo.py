@@ -21,12 +21,17 @@ from pathlib import Path
 import numpy as np
 
 from simbench.algorithms import N_WATER
+from simbench.algorithms.attitude import tilt_from_accel
 from simbench.algorithms.draft import draft_change
 from simbench.algorithms.heave import estimate
 from simbench.bench.chain import scans as fig11
 from simbench.bench.chain.frames import render_frame
-from simbench.bench.chain.pipeline import Chain, process, scans_for
-from simbench.bench.chain.scoring import confusion
+from simbench.algorithms.camera import mounted_rig, to_paper_frame
+from simbench.bench.chain.pipeline import (Chain, apply_methods, error_stats, process, scans_for,
+                                           stereo_points)
+from simbench.bench.chain.scoring import (confusion, obstacle_confusion, predicted_obstacle_levels,
+                                          true_obstacle_levels)
+from simbench.bench.registry import DEPTH_METHOD, resolve
 from simbench.bench.config import DEFAULT_METHODS
 from simbench.bench.motion.heave_score import heave_truth_band
 from simbench.bench.motion.simulate import simulate
@@ -39,15 +44,6 @@ FRAME_TIMES_S = (4.0, 6.0, 8.0)
 WINDOW_S = 2.0
 
 
-def _attitude_from_imu(acc: np.ndarray, tilt: tuple[float, float], smooth: int = 50):
-    """(roll, pitch) series in rad of the body from the gravity direction of the specific
-    force (sensor frame, z down) smoothed over ``smooth`` samples, less the mount tilt."""
-    kernel = np.ones(smooth) / smooth
-    a = np.column_stack([np.convolve(acc[:, k], kernel, mode="valid") for k in range(3)])
-    g = np.linalg.norm(a, axis=1)
-    return np.arcsin(a[:, 1] / g) - tilt[0], np.arcsin(a[:, 0] / g) - tilt[1]
-
-
 def _motion(run, t: float, preset, band_heave: np.ndarray) -> dict:
     """Estimates from the IMU and the physical truths (m) over the window ending at t:
     heave range (true: full and wave band), draft change (true: rotation-only keel-corner
@@ -58,7 +54,8 @@ def _motion(run, t: float, preset, band_heave: np.ndarray) -> dict:
     i = int(round(t * fs))
     win = acc.values[max(0, i - int(WINDOW_S * fs)):i]
     est = estimate(win[:, 2], fs, WINDOW_S, 5, gravity="mean")
-    roll, pitch = _attitude_from_imu(win, preset.imu_tilt)
+    roll, pitch = tilt_from_accel(win, preset.imu_tilt)
+    i_t = min(max(int(round(t * 1000.0)), 0), run.trajectory.t.size - 1)
     tr = run.trajectory
     hull = Hull()
     truth = window_truth(tr.t, tr.position, tr.quaternion, hull, t, WINDOW_S, band_heave=band_heave)
@@ -70,10 +67,13 @@ def _motion(run, t: float, preset, band_heave: np.ndarray) -> dict:
             "draft_change_eq11_true_angles": float(np.max(draft_change(
                 hull.length_m, hull.width_m, tr.roll[w], tr.pitch[w]))),
             "draft_excursion_est": est.range_m + change_est,
-            "draft_excursion_true": truth.draft_excursion, "dynamic_draft_true": truth.dynamic_draft}
+            "draft_excursion_true": truth.draft_excursion, "dynamic_draft_true": truth.dynamic_draft,
+            "roll_est": float(roll[-1]), "pitch_est": float(pitch[-1]),
+            "roll_true": float(tr.roll[i_t]), "pitch_true": float(tr.pitch[i_t])}
 
 
 def _frame(run, layout, t: float, k: int, preset, resolution):
+    """(the true rig at t, its rendered frame): the simulator's pose, for rendering and truth."""
     from simbench.algorithms.camera import StereoRig
 
     rig = StereoRig.d435i(preset.mount.height_m, preset.mount.pitch_rad, resolution=resolution)
@@ -81,10 +81,23 @@ def _frame(run, layout, t: float, k: int, preset, resolution):
     return rig, render_frame(layout, rig, run.wave_field, t, 4, seed=k)
 
 
+def boat_rig(preset, motion: dict, resolution):
+    """The rig as the boat knows it: the nominal mount on a hull at the IMU's latest roll /
+    pitch, its waterplane centre at the mean water level (no true pose, no heave)."""
+    m = preset.mount
+    return mounted_rig((m.x_m, m.y_m, m.height_m), m.pitch_rad, motion["roll_est"],
+                       motion["pitch_est"], resolution=resolution)
+
+
+ORACLE = "exact+true_pose"
+"""The exact inverse given the simulator's true camera pose: an upper bound, reported beside
+the realistic methods, never instead of them."""
+
+
 def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
              chain: Chain = Chain("multirow", DEFAULT_METHODS)) -> dict:
-    """Run the demo into ``out``; its metrics (also metrics.json, report.md, tables, figures)."""
-    from simbench.algorithms.camera import to_paper_frame
+    """Run the demo into ``out``; its metrics (also metrics.json, report.md, tables, figures).
+    The chain gets only what the boat has: the IMU streams and the nominal mount."""
     from simbench.scenes.layout import harbor_layout
 
     out = Path(out)
@@ -95,27 +108,37 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
     rows, frames = [], []
     for k, t in enumerate(FRAME_TIMES_S):
         motion = _motion(run, t, preset, band_heave)
-        rig, frame = _frame(run, layout, t, k, preset, resolution)
+        true_rig, frame = _frame(run, layout, t, k, preset, resolution)
+        rig = boat_rig(preset, motion, resolution)
         c = process(frame.left, frame.right, rig, chain, N_WATER)
+        oracle_points = apply_methods(stereo_points(c.disparity, true_rig), true_rig,
+                                      {ORACLE: resolve(DEPTH_METHOD, "exact")})[ORACLE]
+        depths = {**c.depth, ORACLE: to_paper_frame(oracle_points, true_rig)[..., 2]}
         params = replace(fig11.PAPER_SCAN, heave_range=motion["heave_range_est"],
                          draft_change=motion["draft_change_est"])
         # the true level: the top's true depth against the true dynamic draft
         truth_params = replace(fig11.PAPER_SCAN, heave_range=0.0,
                                draft_change=motion["draft_excursion_true"])
         want = fig11.expected(layout, truth_params)
-        true_p = to_paper_frame(frame.truth.true_points, rig)[..., 2]
+        true_p = to_paper_frame(frame.truth.true_points, true_rig)[..., 2]
         under = frame.truth.valid & frame.truth.underwater
-        entry = {"t_s": t, **motion, "variant": frame.variant, "scans": {}, "risk": {}}
+        levels = true_obstacle_levels(layout, truth_params)
+        entry = {"t_s": t, **motion, "variant": frame.variant, "scans": {}, "risk": {},
+                 "risk_pixels": {}, "depth": {}}
+        for meth, d in depths.items():
+            entry["risk"][meth] = obstacle_confusion(levels, predicted_obstacle_levels(
+                d, frame.truth.object_ids, under, levels, params))
+            entry["risk_pixels"][meth] = confusion(true_p[under], d[under], fig11.PAPER_SCAN)
+            entry["depth"][meth] = error_stats(d[under], true_p[under])
         for meth in chain.methods:
             scans = scans_for(c, rig, meth, params)
             entry["scans"][meth] = {s: v.__dict__ for s, v in
                                     fig11.score_scans(scans, frame.truth.object_ids, want).items()}
             fig11.figure(out / "figures" / f"demo_t{t:g}_{file_stem(meth)}.png", frame.left, scans,
                          c.raw_points_p, layout, rig.height)
-            entry["risk"][meth] = confusion(true_p[under], c.depth[meth][under], fig11.PAPER_SCAN)
         frames.append(entry)
         rows.append(_row(entry))
-    _tables(out, rows, chain.methods)
+    _tables(out, rows, (*chain.methods, ORACLE), chain.methods)
     metrics = {"preset": preset.name, "seed": seed, "frames": frames}
     _report(out, preset, seed)
     write_json(out / "metrics.json", metrics)
@@ -135,20 +158,24 @@ def _row(e: dict) -> list:
            cm(e["draft_change_est"]), cm(e["draft_change_true"]), cm(e["draft_change_eq11_true_angles"]),
            f(_rel(e["draft_change_est"], e["draft_change_true"])),
            cm(e["draft_excursion_est"]), cm(e["draft_excursion_true"]),
-           f(_rel(e["draft_excursion_est"], e["draft_excursion_true"]))]
-    row += [f(r["false_safe_rate"]) for r in e["risk"].values()]
+           f(_rel(e["draft_excursion_est"], e["draft_excursion_true"])),
+           round(float(np.degrees(e["pitch_est"] - e["pitch_true"])), 2)]
+    for r in e["risk"].values():
+        row += [f(r["false_safe_rate"]), f(r["false_alarm_rate"])]
+    row += [cm(d["median_abs"]) if d["median_abs"] is not None else "" for d in e["depth"].values()]
     for scan in e["scans"].values():
         green = scan["underwater_rectified"]
         row += [f(green["precision"]), f(green["recall"])]
     return row
 
 
-def _tables(out: Path, rows, methods) -> None:
+def _tables(out: Path, rows, scored, methods) -> None:
     header = ["t (s)", "R_h est (cm)", "R_h true (cm)", "R_h true, wave band (cm)", "R_h error %",
               "D_change est (cm)", "D_change true (cm)", "Eq. 11 on true angles (cm)",
               "D_change error %", "R_h + D_change est (cm)", "dynamic draft excursion true (cm)",
-              "excursion error %"]
-    header += [f"false-safe {m} %" for m in methods]
+              "excursion error %", "IMU pitch error (deg)"]
+    header += [h for m in scored for h in (f"false-safe {m} %", f"false-alarm {m} %")]
+    header += [f"median abs depth error {m} (cm)" for m in scored]
     header += [h for m in methods for h in (f"rectified scan precision % ({m})", f"recall % ({m})")]
     write_table(out, "demo", header, rows,
                 "**Harbor demo, per frame** (2 s windows): estimates from the IMU beside the "
@@ -157,9 +184,12 @@ def _tables(out: Path, rows, methods) -> None:
                 "rotation-only drop of the lowest keel corner (Eq. 11 on the true angles shows "
                 "the formula's own shortfall); excursion true: the deepest keel corner's depth "
                 "below the mean water level minus the rest draft. Errors: (est - true) / true. "
-                "False-safe: share of underwater pixels of true DEADZONE graded safer, per depth "
-                "method; each method's rectified scan against the truly dangerous obstacles "
-                "(graded on the true dynamic draft).")
+                "Every method works from the rig the boat knows (nominal mount, IMU roll / pitch); "
+                f"{ORACLE} is the exact inverse given the simulator's pose, an upper bound. Per "
+                "obstacle: graded from the method's depth with the IMU's R_h and D_change against "
+                "its true level (top depth against the true dynamic draft): false-safe = graded "
+                "safer, false-alarm = graded more dangerous; each method's rectified scan against "
+                "the truly dangerous obstacles.")
 
 
 def _report(out: Path, preset, seed: int) -> None:

@@ -98,6 +98,32 @@ def series(run: SimRun, estimator: str, window_s: float, clean: bool,
     return HeaveSeries(np.array(ts), np.array(est), np.array(true), np.array(true_band))
 
 
+def tracker_online(run: SimRun, window_s: float, clean: bool = False) -> HeaveSeries:
+    """The causal ``HeaveTracker`` (Algorithm 1 online, window mean removed) scored sample by
+    sample after its warm-up: at every accelerometer sample once ``window_s`` has filled, its
+    R_h against the truths over the tracker's own last ``window_s``."""
+    from scipy.ndimage import maximum_filter1d, minimum_filter1d
+
+    from simbench.algorithms.heave import MA_SAMPLES, HeaveTracker
+
+    acc, _, fs = imu_window_inputs(run, clean)
+    tracker = HeaveTracker(fs, window_s, MA_SAMPLES, gravity="mean")
+    est = np.array([e.range_m if (e := tracker.update(a)) is not None else np.nan for a in acc[:, 2]])
+    tr = run.trajectory
+    band, _ = heave_truth_band(run)
+    n = max(1, int(round(window_s / float(np.median(np.diff(tr.t))))))
+
+    def trailing_range(x: np.ndarray) -> np.ndarray:
+        origin = (n - 1) // 2   # the filter window [i - n + 1, i]
+        return maximum_filter1d(x, n, origin=origin) - minimum_filter1d(x, n, origin=origin)
+
+    t = tr.t[0] + np.arange(acc.shape[0]) / fs
+    idx = np.clip(np.searchsorted(tr.t, t, side="right") - 1, 0, tr.t.size - 1)
+    ok = np.isfinite(est) & (t - tr.t[0] >= window_s)
+    return HeaveSeries(t[ok], est[ok], trailing_range(tr.heave)[idx][ok],
+                       trailing_range(band)[idx][ok])
+
+
 def score(run: SimRun, estimators: tuple[str, ...]) -> list[dict]:
     """One row per (estimator, noise, window): bias, MAE and relative error of R_h."""
     rows = []

@@ -19,8 +19,11 @@ from pathlib import Path
 
 from simbench.errors import ConfigError
 
-# (suffix, higher_is_worse, absolute tolerance)
+# (suffix, higher_is_worse, absolute tolerance[, relative tolerance]): a change counts once it
+# exceeds the larger of the absolute and the relative (to the baseline) tolerance
 TOLERANCES = (
+    ("band_median_relative_error", True, 0.02, 0.01),
+    ("median_relative_error", True, 0.02, 0.01),
     ("error_ratio", True, 0.005),
     ("median_abs", True, 0.0005),
     ("p95_abs", True, 0.002),
@@ -69,9 +72,10 @@ def _walk(prefix: str, d: dict, out: dict) -> None:
 
 
 def _rule(path: str):
-    for suffix, worse_up, tol in TOLERANCES:
+    """(higher_is_worse, absolute tolerance, relative tolerance) of a metric path, or None."""
+    for suffix, worse_up, tol, *rel in TOLERANCES:
         if path.endswith("/" + suffix):
-            return worse_up, tol
+            return worse_up, tol, (rel[0] if rel else 0.0)
     return None
 
 
@@ -85,7 +89,8 @@ def compare(baseline: dict[str, float], now: dict[str, float]) -> list[Verdict]:
         elif n is None:
             out.append(Verdict(key, b, None, "missing"))
         else:
-            worse_up, tol = _rule(key)
+            worse_up, tol, rel = _rule(key)
+            tol = max(tol, rel * abs(b))
             change = (n - b) if worse_up else (b - n)
             verdict = "REGRESSION" if change > tol + 1e-12 else ("better" if change < -tol else "ok")
             out.append(Verdict(key, b, n, verdict))
@@ -126,13 +131,28 @@ def load_baseline(path: Path) -> dict[str, float]:
     return read_baseline(path)["metrics"]
 
 
-def baseline_document(metrics: dict[str, float], experiment: str, run: dict | None = None) -> dict:
-    """What ``--update`` writes: the metrics, tolerances, and what produced them (render
-    variants seen, the algorithms' code identities)."""
-    doc = {"experiment": experiment, "metrics": metrics,
-           "tolerances": {s: {"higher_is_worse": w, "abs": t} for s, w, t in TOLERANCES}}
+def baseline_document(metrics: dict[str, float], experiment: str, run: dict | None = None,
+                      cfg=None) -> dict:
+    """What ``--update`` writes: the metrics, tolerances, and what produced them (simbench's
+    version, render variants seen, resolution and spp, the algorithms' code identities)."""
+    from simbench import __version__
+
+    doc = {"experiment": experiment, "metrics": metrics, "simbench": __version__,
+           "tolerances": {s: {"higher_is_worse": w, "abs": t, "rel": r[0] if r else 0.0}
+                          for s, w, t, *r in TOLERANCES}}
     if run is not None:
         cases = run.get("cases", {}).values()
         doc["variants"] = sorted({(c["metrics"] or {}).get("variant", "") for c in cases} - {""})
         doc["code"] = run.get("code", {})
+    if cfg is not None:
+        doc["resolution"], doc["spp"] = list(cfg.resolution), cfg.spp
     return doc
+
+
+def variant_mismatch(baseline: dict, variant: str) -> str | None:
+    """Why a run rendering with ``variant`` cannot be compared with ``baseline``, or None."""
+    recorded = baseline.get("variants") or []
+    if recorded and variant not in recorded:
+        return (f"--baseline: recorded with render variant {', '.join(recorded)}, this machine "
+                f"renders with {variant}; its numbers would differ (--allow-variant to compare anyway)")
+    return None

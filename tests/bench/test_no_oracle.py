@@ -1,0 +1,32 @@
+"""No oracle inputs: on the simulated hull, the depth methods get the rig the boat can know
+(nominal mount + IMU attitude), never the simulator's pose or water surface."""
+
+import numpy as np
+
+from simbench.algorithms.camera import mounted_rig
+from simbench.bench.chain.pipeline import Chain
+
+from ..render.conftest import need_mitsuba
+from . import plugin_fixtures
+
+
+def test_demo_methods_see_the_boats_rig_not_the_true_pose(tmp_path):
+    need_mitsuba()
+    from simbench.bench.experiments.demo import FRAME_TIMES_S, ORACLE, run_demo
+    from simbench.scenes import get_preset
+
+    plugin_fixtures.SEEN.clear()
+    metrics = run_demo(tmp_path, resolution=(212, 120),
+                       chain=Chain("sgbm", ("raw", "tests.bench.plugin_fixtures:recording_method")))
+    assert len(plugin_fixtures.SEEN) == len(FRAME_TIMES_S)
+    mount = get_preset("harbor").mount
+    for (center, rotation, surface), f in zip(plugin_fixtures.SEEN, metrics["frames"]):
+        assert surface is None
+        boat = mounted_rig((mount.x_m, mount.y_m, mount.height_m), mount.pitch_rad,
+                           f["roll_est"], f["pitch_est"], resolution=(212, 120))
+        np.testing.assert_allclose(center, boat.left.center, atol=1e-12)
+        np.testing.assert_allclose(rotation, boat.left.rotation, atol=1e-12)
+        truth = mounted_rig((mount.x_m, mount.y_m, mount.height_m), mount.pitch_rad,
+                            f["roll_true"], f["pitch_true"], resolution=(212, 120))
+        assert not np.allclose(rotation, truth.left.rotation, atol=1e-6)  # the IMU's, not the truth
+        assert ORACLE in f["risk"] and "recording_method" not in ORACLE
