@@ -1,6 +1,7 @@
 """The paper's three scans (Section V-D) on a point cloud in the paper frame P.
 
-- surface (purple): points above the water plane within range;
+- surface (purple): points above the water plane within range, seen at least
+  ``surface_min_depression_deg`` below the horizontal (not in the grazing rows);
 - underwater on raw depth (yellow) and on rectified depth (green): points below the
   surface whose risk level (Algorithm 1) is not SAFE, i.e. DEADZONE or SEMISAFE.
 
@@ -69,6 +70,12 @@ class ScanParams:
     cell: top-down grid cell for clustering; min_points: smallest obstacle kept.
     heave_range, draft_change, draft, safety_coefficient: Algorithm 1's R_h, D_change,
     D_draft (USV-G: 6.5 cm) and S_c (the paper's case study: 2).
+    surface_min_depression_deg: a surface point is kept only if the camera sees it at least
+    this far below the horizontal (deg): rows closer to the horizon see the water at grazing
+    angles, where the sky's reflection has no texture and a matcher's points are mostly
+    false (on our renders 96 % of the points above the water there belong to no obstacle);
+    0 keeps all. An obstacle standing in the water is still seen where it meets the water,
+    at atan(h / range) below the horizontal (1.9 deg at 2.5 m for h = 8.5 cm).
     """
 
     max_range: float = 3.0
@@ -79,6 +86,7 @@ class ScanParams:
     draft_change: float = 0.0
     draft: float = 0.065
     safety_coefficient: float = 2.0
+    surface_min_depression_deg: float = 1.5
 
     def __post_init__(self) -> None:
         for name in ("max_range", "cell", "draft"):
@@ -88,6 +96,9 @@ class ScanParams:
             raise ValueError(f"surface_margin must be >= 0 m, got {self.surface_margin}")
         if self.min_points < 1:
             raise ValueError(f"min_points must be >= 1, got {self.min_points}")
+        if not 0.0 <= self.surface_min_depression_deg < 90.0:
+            raise ValueError("surface_min_depression_deg must be in [0, 90) deg, got "
+                             f"{self.surface_min_depression_deg}")
 
 
 PAPER_SCAN = ScanParams(heave_range=0.0138, draft_change=0.0357, draft=0.065,
@@ -157,6 +168,8 @@ def scan(points_p, h: float, *, rectified_depth=None, beta: float = 0.0,
     safe = np.where(valid[:, None], pts, 0.0)
     above = in_range & (safe[:, 2] < -params.surface_margin)
     below = in_range & ~above
+    depression = np.arctan2(safe[:, 2] + h, np.hypot(safe[:, 0], safe[:, 1]))
+    seen_surface = above & (depression >= np.radians(params.surface_min_depression_deg))
     raw_depth = np.maximum(safe[:, 2], 0.0)
     if rectified_depth is None:
         rect = rectify_depth(safe[:, 0], safe[:, 1], raw_depth, h, beta, n_water)
@@ -172,7 +185,7 @@ def scan(points_p, h: float, *, rectified_depth=None, beta: float = 0.0,
     raw_lv, raw_mask = risky(raw_depth)
     rect_lv, rect_mask = risky(np.where(below, rect, np.nan))
     return Scans(
-        surface=_scan("surface", safe, safe[:, 2], dead, above, params, shape),
+        surface=_scan("surface", safe, safe[:, 2], dead, seen_surface, params, shape),
         underwater_raw=_scan("underwater_raw", safe, raw_depth, raw_lv, raw_mask, params, shape),
         underwater_rectified=_scan("underwater_rectified", safe, rect, rect_lv, rect_mask,
                                    params, shape),

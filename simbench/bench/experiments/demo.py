@@ -26,7 +26,7 @@ from simbench.algorithms.draft import draft_change
 from simbench.algorithms.heave import estimate
 from simbench.bench.chain import scans as fig11
 from simbench.bench.chain.frames import render_frame
-from simbench.algorithms.camera import mounted_rig, to_paper_frame
+from simbench.algorithms.camera import to_paper_frame
 from simbench.bench.chain.pipeline import (Chain, apply_methods, error_stats, process, scans_for,
                                            stereo_points)
 from simbench.bench.chain.scoring import (confusion, obstacle_confusion, predicted_obstacle_levels,
@@ -68,7 +68,7 @@ def _motion(run, t: float, preset, band_heave: np.ndarray) -> dict:
                 hull.length_m, hull.width_m, tr.roll[w], tr.pitch[w]))),
             "draft_excursion_est": est.range_m + change_est,
             "draft_excursion_true": truth.draft_excursion, "dynamic_draft_true": truth.dynamic_draft,
-            "roll_est": float(roll[-1]), "pitch_est": float(pitch[-1]),
+            **dict(zip(("roll_est", "pitch_est"), run.imu_attitude(t))),
             "roll_true": float(tr.roll[i_t]), "pitch_true": float(tr.pitch[i_t])}
 
 
@@ -79,14 +79,6 @@ def _frame(run, layout, t: float, k: int, preset, resolution):
     rig = StereoRig.d435i(preset.mount.height_m, preset.mount.pitch_rad, resolution=resolution)
     rig = rig.moved(*run.camera_pose(t))
     return rig, render_frame(layout, rig, run.wave_field, t, 4, seed=k)
-
-
-def boat_rig(preset, motion: dict, resolution):
-    """The rig as the boat knows it: the nominal mount on a hull at the IMU's latest roll /
-    pitch, its waterplane centre at the mean water level (no true pose, no heave)."""
-    m = preset.mount
-    return mounted_rig((m.x_m, m.y_m, m.height_m), m.pitch_rad, motion["roll_est"],
-                       motion["pitch_est"], resolution=resolution)
 
 
 ORACLE = "exact+true_pose"
@@ -109,7 +101,7 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
     for k, t in enumerate(FRAME_TIMES_S):
         motion = _motion(run, t, preset, band_heave)
         true_rig, frame = _frame(run, layout, t, k, preset, resolution)
-        rig = boat_rig(preset, motion, resolution)
+        rig = run.boat_rig(t, resolution)
         c = process(frame.left, frame.right, rig, chain, N_WATER)
         oracle_points = apply_methods(stereo_points(c.disparity, true_rig), true_rig,
                                       {ORACLE: resolve(DEPTH_METHOD, "exact")})[ORACLE]

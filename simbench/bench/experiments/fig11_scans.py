@@ -34,9 +34,10 @@ def run_fig11(cfg, out: Path) -> dict:
     layout = fig11_layout(cfg.seed)
     rig = StereoRig.d435i(cfg.camera_height_m, np.radians(cfg.pitch_deg), resolution=cfg.resolution)
     wave = jonswap_sea(cfg.hs_m, cfg.tp_s, cfg.seed)
+    true_rig = rig
     if cfg.pose == "hull":
-        rig, wave = _riding(cfg, rig)
-    frame = render_frame(layout, rig, wave, cfg.time_s, cfg.spp, cfg.seed)
+        true_rig, rig, wave = _riding(cfg, rig)
+    frame = render_frame(layout, true_rig, wave, cfg.time_s, cfg.spp, cfg.seed)
     chain = Chain.of(cfg)
     c = process(frame.left, frame.right, rig, chain, N_WATER)
     params = _params(cfg)
@@ -63,8 +64,9 @@ def run_fig11(cfg, out: Path) -> dict:
 
 
 def _riding(cfg, rig: StereoRig):
-    """The rig on the simulated hull at cfg.time_s (bow mount, height and pitch from the
-    config; the hull starts with its bow over the scene's origin), and the hull's waves."""
+    """(the true rig on the simulated hull at cfg.time_s, which renders the frame; the rig the
+    boat knows, nominal mount + IMU attitude, which the methods get; the hull's waves). Bow
+    mount, height and pitch from the config; the hull starts with its bow over the origin."""
 
     from simbench.scenes import InitialPose
     from simbench.scenes.presets import get_preset
@@ -74,7 +76,8 @@ def _riding(cfg, rig: StereoRig):
     mount = Mount(height_m=cfg.camera_height_m, pitch_rad=float(np.radians(cfg.pitch_deg)))
     run = simulate(replace(preset, mount=mount), cfg.time_s + 0.01, cfg.seed,
                    initial=InitialPose(x_m=-mount.x_m))
-    return rig.moved(*run.camera_pose(cfg.time_s)), run.wave_field
+    return (rig.moved(*run.camera_pose(cfg.time_s)), run.boat_rig(cfg.time_s, tuple(cfg.resolution)),
+            run.wave_field)
 
 
 def _pct(x) -> float | str:

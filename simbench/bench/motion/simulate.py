@@ -49,6 +49,27 @@ class SimRun:
         i = min(max(sample_index(t_s), 0), self.trajectory.t.size - 1)
         return self.trajectory.cam_position[i], self.trajectory.cam_rotation[i]
 
+    def imu_attitude(self, t_s: float) -> tuple[float, float]:
+        """(roll, pitch) in rad the IMU gives at t_s: the gravity direction of the noisy
+        accelerometer over the last ``attitude.SMOOTH_SAMPLES`` samples (less the mount tilt)."""
+        from simbench.algorithms.attitude import SMOOTH_SAMPLES, tilt_from_accel
+
+        acc = self.streams.accel
+        i = min(max(int(round((t_s - self.trajectory.t[0]) * acc.rate_hz)), SMOOTH_SAMPLES),
+                acc.values.shape[0])
+        roll, pitch = tilt_from_accel(acc.values[i - SMOOTH_SAMPLES:i], self.preset.imu_tilt)
+        return float(roll[-1]), float(pitch[-1])
+
+    def boat_rig(self, t_s: float, resolution=(848, 480)):
+        """The stereo rig as the boat knows it at t_s: the preset's nominal mount on a hull at
+        the IMU's roll / pitch, its waterplane centre at the mean water level (no true pose,
+        no heave): what the depth methods get."""
+        from simbench.algorithms.camera import mounted_rig
+
+        m = self.preset.mount
+        roll, pitch = self.imu_attitude(t_s)
+        return mounted_rig((m.x_m, m.y_m, m.height_m), m.pitch_rad, roll, pitch, resolution=resolution)
+
 
 @dataclass(frozen=True, eq=False)
 class SimPiece:
