@@ -76,6 +76,11 @@ class ScanParams:
     false (on our renders 96 % of the points above the water there belong to no obstacle);
     0 keeps all. An obstacle standing in the water is still seen where it meets the water,
     at atan(h / range) below the horizontal (1.9 deg at 2.5 m for h = 8.5 cm).
+    surface_max_base: a surface cluster must reach down to the water: the 5th percentile of
+    its points' heights above the water at most this (m); clusters floating in the air
+    (mismatches in the rows near the horizon, 5.6-7.2 cm up on our harbor renders, where real
+    obstacles' bases measure 1.0-1.3 cm) are dropped; None keeps all. An obstacle whose base
+    is hidden behind another is lost with them.
     """
 
     max_range: float = 3.0
@@ -87,6 +92,7 @@ class ScanParams:
     draft: float = 0.065
     safety_coefficient: float = 2.0
     surface_min_depression_deg: float = 1.5
+    surface_max_base: float | None = 0.03
 
     def __post_init__(self) -> None:
         for name in ("max_range", "cell", "draft"):
@@ -144,9 +150,23 @@ def _obstacles(points: np.ndarray, depth: np.ndarray, levels: np.ndarray,
     return tuple(out)
 
 
-def _scan(name, points, depth, levels, mask, p, shape):
+def _scan(name, points, depth, levels, mask, p, shape, max_base=None):
     labels = _cluster(points[:, :2], mask, p)
+    if max_base is not None:
+        labels = _grounded(labels, -points[:, 2], max_base)
     return Scan(name, _obstacles(points, depth, levels, labels), labels.reshape(shape))
+
+
+def _grounded(labels: np.ndarray, height: np.ndarray, max_base: float) -> np.ndarray:
+    """Labels of the clusters whose 5th-percentile height (m) is <= max_base, renumbered."""
+    if not np.any(labels >= 0):
+        return labels
+    keep = [k for k in range(labels.max() + 1)
+            if np.percentile(height[labels == k], 5) <= max_base]
+    out = np.full(labels.shape, -1)
+    for new, k in enumerate(keep):
+        out[labels == k] = new
+    return out
 
 
 def scan(points_p, h: float, *, rectified_depth=None, beta: float = 0.0,
@@ -185,7 +205,8 @@ def scan(points_p, h: float, *, rectified_depth=None, beta: float = 0.0,
     raw_lv, raw_mask = risky(raw_depth)
     rect_lv, rect_mask = risky(np.where(below, rect, np.nan))
     return Scans(
-        surface=_scan("surface", safe, safe[:, 2], dead, seen_surface, params, shape),
+        surface=_scan("surface", safe, safe[:, 2], dead, seen_surface, params, shape,
+                      params.surface_max_base),
         underwater_raw=_scan("underwater_raw", safe, raw_depth, raw_lv, raw_mask, params, shape),
         underwater_rectified=_scan("underwater_rectified", safe, rect, rect_lv, rect_mask,
                                    params, shape),

@@ -90,3 +90,22 @@ def test_empty_and_all_invalid_clouds():
 def test_bad_params_name_the_field(field, value):
     with pytest.raises(ValueError, match=field):
         ScanParams(**{field: value})
+
+
+def test_surface_scan_drops_clusters_floating_above_the_water_and_grazing_rows():
+    from simbench.algorithms.detection import ScanParams, scan
+
+    rng = np.random.default_rng(0)
+    # a post standing in the water at 1 m (heights 0-6 cm), a blob floating 6-7 cm up at
+    # 0.3 m (a mismatch near the horizon), and points seen 0.5 deg below the horizontal
+    post = np.column_stack([1 + rng.uniform(0, 0.04, 200), rng.uniform(-0.02, 0.02, 200),
+                            -rng.uniform(0.0, 0.06, 200)])
+    blob = np.column_stack([0.3 + rng.uniform(0, 0.04, 200), 0.3 + rng.uniform(0, 0.04, 200),
+                            -rng.uniform(0.06, 0.07, 200)])
+    r = rng.uniform(1.5, 1.6, 200)
+    grazing = np.column_stack([r, rng.uniform(-0.6, -0.5, 200), -(0.085 - r * np.tan(np.radians(0.5)))])
+    pts = np.vstack([post, blob, grazing])
+    got = scan(pts, 0.085, rectified_depth=np.maximum(pts[:, 2], 0), params=ScanParams()).surface
+    assert len(got.obstacles) == 1 and got.obstacles[0].range_m == pytest.approx(1.0, abs=0.01)
+    off = ScanParams(surface_min_depression_deg=0.0, surface_max_base=None)
+    assert len(scan(pts, 0.085, rectified_depth=np.maximum(pts[:, 2], 0), params=off).surface.obstacles) == 3

@@ -23,10 +23,15 @@ COLORS = {"surface": (0.6, 0.2, 0.8), "underwater_raw": (0.95, 0.85, 0.1),
           "underwater_rectified": (0.1, 0.8, 0.3)}
 
 
-def expected(layout: Layout, params: ScanParams) -> dict[str, set[int]]:
-    """Obstacle ids each scan should detect."""
-    dry = {o.obj_id for o in layout.obstacles if o.top_z > 0}
-    wet = {o.obj_id for o in layout.obstacles if o.bottom_z < 0}
+def expected(layout: Layout, params: ScanParams,
+             object_ids: np.ndarray | None = None) -> dict[str, set[int]]:
+    """Obstacle ids each scan should detect; with the frame's truth ``object_ids``, only the
+    obstacles the camera sees (at least MIN_HIT_PIXELS truth pixels): a scan cannot be asked
+    for what is out of view or hidden."""
+    seen = {o.obj_id for o in layout.obstacles} if object_ids is None else {
+        int(k) for k in np.flatnonzero(np.bincount(object_ids.ravel()) >= MIN_HIT_PIXELS) if k}
+    dry = {o.obj_id for o in layout.obstacles if o.top_z > 0 and o.obj_id in seen}
+    wet = {o.obj_id for o in layout.obstacles if o.bottom_z < 0 and o.obj_id in seen}
     danger = {o.obj_id for o in layout.obstacles if o.obj_id in wet and assess(
         max(-o.top_z, 0.0), params.heave_range, params.draft_change, params.draft,
         params.safety_coefficient) != SafetyLevel.SAFE}

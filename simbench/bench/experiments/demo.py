@@ -111,7 +111,7 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
         # the true level: the top's true depth against the true dynamic draft
         truth_params = replace(fig11.PAPER_SCAN, heave_range=0.0,
                                draft_change=motion["draft_excursion_true"])
-        want = fig11.expected(layout, truth_params)
+        want = fig11.expected(layout, truth_params, frame.truth.object_ids)
         true_p = to_paper_frame(frame.truth.true_points, true_rig)[..., 2]
         under = frame.truth.valid & frame.truth.underwater
         levels = true_obstacle_levels(layout, truth_params)

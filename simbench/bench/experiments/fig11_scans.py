@@ -41,7 +41,7 @@ def run_fig11(cfg, out: Path) -> dict:
     chain = Chain.of(cfg)
     c = process(frame.left, frame.right, rig, chain, N_WATER)
     params = _params(cfg)
-    want = fig11.expected(layout, params)
+    want = fig11.expected(layout, params, frame.truth.object_ids)
     metrics = {"variant": frame.variant, "scans": {}, "code": chain.identities(),
                "depth": score_frame(frame.truth, c, rig, layout)}
     rows = []

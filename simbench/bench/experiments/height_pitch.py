@@ -79,8 +79,9 @@ def run_case(cfg: dict, case_dir: Path) -> dict:
                   "pixels": error_stats(c.depth[m][under], true_p[under]),
                   "risk": obstacle_confusion(levels, predicted),
                   "risk_pixels": confusion(true_p[under], c.depth[m][under], PAPER_SCAN)}
-    want = expected(layout, PAPER_SCAN)
-    out["scans"] = {m: {k: {"precision": v.precision, "recall": v.recall}
+    want = expected(layout, PAPER_SCAN, t.object_ids)
+    out["scans"] = {m: {k: {"precision": v.precision, "recall": v.recall,
+                            "false_clusters": v.false_clusters}
                         for k, v in score_scans(scans_for(c, rig, m, PAPER_SCAN),
                                                 t.object_ids, want).items()}
                     for m in chain.methods}

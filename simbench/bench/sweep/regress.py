@@ -33,6 +33,7 @@ TOLERANCES = (
     ("recall", False, 0.01),
     ("precision", False, 0.01),
     ("benchmarks_visible", False, 0.0),
+    ("false_clusters", True, 0.0),
 )
 
 
