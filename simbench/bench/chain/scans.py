@@ -79,8 +79,10 @@ def overlay(left: np.ndarray, scans: Scans) -> np.ndarray:
     return rgb
 
 
-def figure(path, left, scans: Scans, raw_points_p, layout: Layout, rig_height: float):
-    """Fig. 11-like PNG: overlay (left) and top-down view of detections and true obstacles."""
+def figure(path, left, scans: Scans, raw_points_p, layout: Layout, rig_height: float,
+           conditions: str = ""):
+    """Fig. 11-like PNG: overlay (left) and top-down view of detections and true obstacles;
+    ``conditions`` (camera, sea, resolution, spp, methods) goes in the title."""
     import matplotlib.pyplot as plt
     from matplotlib.patches import Circle
 
@@ -103,4 +105,6 @@ def figure(path, left, scans: Scans, raw_points_p, layout: Layout, rig_height: f
     b.set_xlim(-1.2, 1.2)
     b.set_ylim(0, 2.0)
     b.legend(loc="upper right", fontsize=7, markerscale=8)
+    if conditions:
+        fig.suptitle(conditions, fontsize=9)
     save_figure(fig, path)

@@ -127,7 +127,9 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
             entry["scans"][meth] = {s: v.__dict__ for s, v in
                                     fig11.score_scans(scans, frame.truth.object_ids, want).items()}
             fig11.figure(out / "figures" / f"demo_t{t:g}_{file_stem(meth)}.png", frame.left, scans,
-                         c.raw_points_p, layout, rig.height)
+                         c.raw_points_p, layout, rig.height,
+                         f"{preset.name} t {t:g} s, rectified by {meth} (boat's rig: mount + IMU "
+                         f"attitude); {resolution[0]}x{resolution[1]} px, 4 spp, {chain.matcher}")
         frames.append(entry)
         rows.append(_row(entry))
     _tables(out, rows, (*chain.methods, ORACLE), chain.methods)

@@ -53,7 +53,10 @@ def run_fig11(cfg, out: Path) -> dict:
                   " ".join(map(str, v.detected)), " ".join(map(str, v.expected))]
                  for k, v in scores.items()]
         fig11.figure(out / "figures" / f"fig11_{file_stem(method)}.png", frame.left, scans, c.raw_points_p,
-                     layout, rig.height)
+                     layout, rig.height,
+                     f"rectified by {method}; camera {100 * cfg.camera_height_m:g} cm, pitch "
+                     f"{cfg.pitch_deg:g} deg ({cfg.pose}), sea Hs {100 * cfg.hs_m:g} cm, t {cfg.time_s:g} s, "
+                     f"{cfg.resolution[0]}x{cfg.resolution[1]} px, {cfg.spp} spp, {cfg.matcher}")
     write_table(out, "fig11_scans", ["Rectification", "Scan", "Clusters", "Precision %",
                                      "Recall %", "Detected ids", "Expected ids"], rows,
                 "**Fig. 11 scans scored** (a cluster counts for the true obstacle most of its "
