@@ -4,8 +4,10 @@ recall against the true obstacles.
 Truth for a scan: the surface scan should find every obstacle with a dry part; both
 underwater scans should find every underwater obstacle whose TRUE top depth grades DEADZONE
 or SEMISAFE (Algorithm 1 with the same R_h, D_change, D_draft, S_c). A cluster is a
-false alarm unless most of its pixels belong to a wanted obstacle; an obstacle counts as
-found when some cluster holds at least MIN_HIT_PIXELS of its pixels.
+false alarm unless most of its pixels belong to wanted obstacles (one cluster over two
+neighbouring obstacles is a true detection of both); an obstacle counts as found when some
+cluster holds at least MIN_HIT_PIXELS of its pixels. With the frame's truth ids, only the
+obstacles in view are wanted.
 """
 
 from __future__ import annotations
@@ -56,8 +58,8 @@ def score_scans(scans: Scans, object_ids: np.ndarray, want: dict[str, set[int]])
         hits, false = set(), 0
         for ob in s.obstacles:
             counts = np.bincount(object_ids[s.labels == ob.label])
-            top = int(counts.argmax())  # 0: mostly seabed or water, a false alarm
-            if top not in want[s.name]:
+            wanted = sum(int(counts[k]) for k in want[s.name] if k < counts.size)
+            if 2 * wanted <= counts.sum():  # mostly seabed, water or unwanted: a false alarm
                 false += 1
             # an obstacle is found by any cluster holding enough of its pixels (merged
             # neighbours count for each of them)
