@@ -186,8 +186,9 @@ _EXP = "simbench.bench.experiments"
 EXPERIMENTS: dict[str, ExperimentKind] = {
     "paper_replication": ExperimentKind(
         f"{_CFG}:PaperReplication", f"{_EXP}.paper_replication:run",
-        writes=("tables/table2.*", "tables/table4.*", "figures/fig9.png", "figures/fig10.png",
-                "tables/eq5_error.*", "figures/eq5_error.png"),
+        writes=("tables/{table2,table2_ranges,table4,obj1_case,eq5_error,fig10}.*",
+                "figures/{fig9_depths,fig10_rotation,eq5_error_heatmaps,eq5_error_vs_bearing}.png",
+                "summary.json", "report.md"),
         own_report=True, summary=f"{_EXP}.paper_replication:summary_lines"),
     "table2_sim": ExperimentKind(f"{_CFG}:Table2Sim", f"{_EXP}.table2_sim:run",
                                  writes=("tables/table2_sim.*", "figures/table2_sim.png")),
@@ -207,7 +208,7 @@ EXPERIMENTS: dict[str, ExperimentKind] = {
     "regression": ExperimentKind(
         f"{_CFG}:Regression", f"{_EXP}.regression:run", sweeps=True,
         writes=("cases/<hash>/", "events.jsonl", "tables/sweep_height_pitch.*",
-                "figures/sweep_*.png")),
+                "tables/regression_motion.*", "figures/sweep_*.png")),
 }
 EXPERIMENT_GROUP = "simbench.experiments"
 
