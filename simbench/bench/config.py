@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import tomllib
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from simbench.algorithms import N_WATER
 from simbench.algorithms.detection import PAPER_SCAN
@@ -25,6 +25,11 @@ DEFAULT_HEAVE_ESTIMATORS = ("algorithm1", "algorithm1_debiased", "algorithm1_onl
 
 class Frozen(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+HeaveEstimators = Annotated[tuple[str, ...], Field(min_length=1),
+                            AfterValidator(lambda v: check_names(HEAVE_ESTIMATOR, v))]
+"""Heave estimators by registered name or "package.module:function" (metrics keyed by them)."""
 
 
 class ChainConfig(Frozen):
@@ -201,12 +206,7 @@ class Table3Sim(Frozen):
     seed: int = Field(0, ge=0, le=2**32 - 1)
     presets: tuple[Literal["pool", "harbor", "pool-v1", "harbor-v1"], ...] = ("pool", "harbor")
     duration_s: float = Field(60.0, gt=2.0, le=3600.0)
-    heave_estimators: tuple[str, ...] = Field(DEFAULT_HEAVE_ESTIMATORS, min_length=1)
-
-    @field_validator("heave_estimators")
-    @classmethod
-    def _estimators(cls, v: tuple[str, ...]) -> tuple[str, ...]:
-        return check_names(HEAVE_ESTIMATOR, v)
+    heave_estimators: HeaveEstimators = DEFAULT_HEAVE_ESTIMATORS
 
 
 class Sea(Frozen):
@@ -259,12 +259,7 @@ class MotionSuite(Frozen):
     duration_s: float = Field(20.0, gt=4.0, le=600.0)
     windows_s: tuple[float, ...] = Field((1.0, 2.0, 4.0), min_length=1)
     step_s: float = Field(0.5, ge=0.05, le=10.0)
-    heave_estimators: tuple[str, ...] = Field(DEFAULT_HEAVE_ESTIMATORS, min_length=1)
-
-    @field_validator("heave_estimators")
-    @classmethod
-    def _estimators(cls, v: tuple[str, ...]) -> tuple[str, ...]:
-        return check_names(HEAVE_ESTIMATOR, v)
+    heave_estimators: HeaveEstimators = DEFAULT_HEAVE_ESTIMATORS
 
     @model_validator(mode="after")
     def _windows(self):
