@@ -11,6 +11,7 @@ onto the accelerometer's stamps) in the IMU frame.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -58,6 +59,7 @@ def _median(x: np.ndarray) -> float | None:
     return float(np.median(x)) if x.size else None
 
 
+@lru_cache(maxsize=8)  # per run (SimRun hashes by identity): many windows reuse it
 def heave_truth_band(run: SimRun) -> tuple[np.ndarray, tuple[float, float]]:
     """The centre of flotation's z over the whole run band-passed to the sea's wave band
     (where the preset's spectrum exceeds 1 % of its peak), and that band (Hz)."""
@@ -68,6 +70,7 @@ def heave_truth_band(run: SimRun) -> tuple[np.ndarray, tuple[float, float]]:
     return band_pass(tr.heave, fs, band), band
 
 
+@lru_cache(maxsize=8)  # per run (SimRun hashes by identity): many windows reuse it
 def imu_window_inputs(run: SimRun, clean: bool) -> tuple[np.ndarray, np.ndarray, float]:
     """(acc (N, 3) m/s^2, gyro (N, 3) rad/s on the accelerometer's stamps, fs Hz), IMU frame."""
     acc, gyr = run.streams.accel, run.streams.gyro
