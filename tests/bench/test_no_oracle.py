@@ -1,13 +1,28 @@
 """No oracle inputs: on the simulated hull, the depth methods get the rig the boat can know
-(nominal mount + IMU attitude), never the simulator's pose or water surface."""
+(nominal mount + IMU attitude), never the simulator's pose or water surface; heave
+estimators get the IMU streams only.
+
+Every test here runs under ``oracle_guard`` (autouse): the simulator's truth is tainted at
+its sources and any registry algorithm other than the oracle that receives it fails the
+test (see oracle_guard's docstring); the tests also check what a recording plug-in saw.
+"""
 
 import numpy as np
+import pytest
 
 from simbench.algorithms.camera import mounted_rig
 from simbench.bench.chain.pipeline import Chain
 
 from ..render.conftest import need_mitsuba
-from . import plugin_fixtures
+from . import oracle_guard, plugin_fixtures
+
+
+@pytest.fixture(autouse=True)
+def guard(monkeypatch):
+    """The truth guard, installed for the test; afterwards it must have checked calls."""
+    g = oracle_guard.install(monkeypatch)
+    yield g
+    assert g.calls, "the guard saw no algorithm call: it is not wired in"
 
 
 def test_demo_methods_see_the_boats_rig_not_the_true_pose(tmp_path):
@@ -96,3 +111,47 @@ def test_fixed_camera_experiments_give_no_surface(tmp_path):
     plugin_fixtures.SEEN.clear()
     measure(Table2Setup.of(cfg))
     assert len(plugin_fixtures.SEEN) == 2 and all(s is None for _, _, s in plugin_fixtures.SEEN)
+
+
+def test_heave_estimators_get_the_imu_streams_only(tmp_path, guard):
+    """table3_sim scores every heave estimator (plug-ins alike) on the IMU streams; the
+    trajectory they are scored against is tainted and never reaches them."""
+    from simbench.cli import main
+
+    exp = tmp_path / "t3.toml"
+    exp.write_text('kind = "table3_sim"\npresets = ["pool"]\nduration_s = 4.0\nheave_estimators = '
+                   '["algorithm1", "algorithm1_debiased", "algorithm1_online"]\n')
+    assert main(["run", str(exp), "--out", str(tmp_path / "out")]) == 0
+    assert guard.calls.get("heave_estimators", 0) >= 3
+
+
+def test_the_guard_catches_a_method_given_the_true_pose(tmp_path, monkeypatch):
+    """If the demo handed its methods the simulator's camera pose instead of the boat's rig,
+    the guard fails the run (so the tests above can fail)."""
+    need_mitsuba()
+    from simbench.bench.experiments.demo import run_demo
+    from simbench.bench.motion.simulate import SimRun
+
+    def leaky_rig(self, t_s, resolution=(848, 480)):
+        from simbench.algorithms.camera import StereoRig
+
+        m = self.preset.mount
+        return StereoRig.d435i(m.height_m, m.pitch_rad, resolution=resolution).moved(
+            *self.camera_pose(t_s))
+
+    monkeypatch.setattr(SimRun, "boat_rig", leaky_rig)
+    with pytest.raises(oracle_guard.OracleLeak, match="methods 'simbench"):
+        run_demo(tmp_path, resolution=(212, 120), chain=Chain("sgbm", ("raw",)))
+
+
+def test_the_guard_catches_an_estimator_given_the_true_motion(guard):
+    """A heave estimator handed the hull's true vertical acceleration fails the guard."""
+    from simbench.bench.motion.simulate import simulate
+    from simbench.bench.registry import HEAVE_ESTIMATOR, resolve
+    from simbench.scenes.presets import get_preset
+
+    run = simulate(get_preset("pool"), 2.0, 0)
+    fn = resolve(HEAVE_ESTIMATOR, "algorithm1")
+    with pytest.raises(oracle_guard.OracleLeak, match="heave_estimators"):
+        fn(run.trajectory.acceleration, run.trajectory.acceleration, 1000.0)
+    fn(run.streams.accel.values, run.streams.gyro.values, run.streams.accel.rate_hz)  # clean
