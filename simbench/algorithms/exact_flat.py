@@ -6,9 +6,9 @@ S(s) = q + s t, find the distance s (m) at which the right camera sees S at the 
 column. Newton kept in the bracket (0, inf), to |ds| <= tol, with the analytic slope (the
 NumPy path takes a finite difference: one more crossing per step);
 the right camera's view of S is Fermat's crossing of the flat surface (Newton on
-u = sin(phi), monotone from its start), then the pinhole projection. One thread: numba's
-parallel loop gained at most 2x on these 2-core machines and its spinning threads then slowed
-the NumPy (OpenBLAS) work around it 20-fold (to_camera 6 -> 160 ms, measured).
+u = sin(phi), monotone from its start), then the pinhole projection. ``rectify_flat`` fuses
+the whole of ``rectify_exact`` on flat water (left projection, refraction, Eq. 5's start,
+the search) into one pass with no temporaries, and splits large frames over threads.
 
 Used when numba is installed (``AVAILABLE``); ``refraction.rectify_exact`` falls back to the
 NumPy path otherwise, and on a height-field surface always.
@@ -17,6 +17,9 @@ NumPy path otherwise, and on a height-field surface always.
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
+from functools import lru_cache
 
 import numpy as np
 
@@ -32,6 +35,10 @@ MAX_INNER = 100
 """Newton steps of the surface crossing at most (as ``fermat._MAX_ITER``)."""
 
 _EPS = float(np.finfo(float).eps)
+QUADRATIC_OUTER = 1e-7
+"""The search along the ray accepts a Newton (not bisection) step shorter than this (m) and
+than 1e-3 of the step before (convergence seen to be quadratic): its error is then of order
+(f'' / 2 f') ds^2 ~ 1e-14 m, far inside ``tol``; otherwise it goes on to |ds| <= tol."""
 
 
 def _crossing_sin(u, big_d, hc, d, n):
@@ -99,54 +106,139 @@ def _column(sx, sy, sz, tx, ty, tz, cam, fx, cx, n, level, warm):
     return fx * x / z + cx, u, fx * (dx_c * z - x * dz_c) / (z * z)
 
 
-def _solve(q, t, target, s0, cam, fx, cx, n, level, tol, out):
-    for i in _prange(q.shape[0]):
-        out[i] = math.nan
-        ta = target[i]
-        if not math.isfinite(ta):
+def _solve_one(qx, qy, qz, tx, ty, tz, ta, s, cam, fx, cx, n, level, tol):
+    """The search along one refracted left ray: s (m) along q + s t where the camera sees column ``ta``, from
+    the guess ``s``; NaN if it does not converge."""
+    if not (math.isfinite(s) and s > 0):
+        s = 0.1
+    lo, hi = 0.0, math.inf
+    warm = math.nan
+    last = math.inf
+    for _ in range(MAX_OUTER):
+        col, warm, slope = _col(qx + s * tx, qy + s * ty, qz + s * tz,
+                                tx, ty, tz, cam, fx, cx, n, level, warm)
+        f = col - ta
+        la = s if f < 0 else lo
+        ha = s if f > 0 else hi
+        s_new = s - f / slope
+        newton = s_new > la and s_new < ha
+        if not newton:
+            s_new = 2.0 * s if math.isinf(ha) else 0.5 * (la + ha)
+        step = abs(s_new - s)
+        s, lo, hi = s_new, la, ha
+        if step <= tol or (newton and step <= QUADRATIC_OUTER and step <= 1e-3 * last):
+            return s
+        last = step
+    return math.nan
+
+
+def _rectify(a, left, lfx, lfy, lcx, lcy, right, rfx, rcx, focal_baseline, n, level, tol, out):
+    """``refraction.rectify_exact`` on flat water for every apparent point a[i] (W), fused:
+    the left pixel and z-depth of a[i], its ray refracted at z = level, Eq. 5's start (depth
+    below z = 0 as the NumPy path takes it), the target column u_L - f b / z and the 1-D
+    Newton search; out[i] = a[i] where the ray meets no water before a[i]."""
+    for i in _prange(a.shape[0]):
+        ax, ay, az = a[i, 0], a[i, 1], a[i, 2]
+        out[i, 0], out[i, 1], out[i, 2] = ax, ay, az
+        wx, wy, wz = ax - left[0], ay - left[1], az - left[2]
+        x = wx * left[3] + wy * left[6] + wz * left[9]
+        y = wx * left[4] + wy * left[7] + wz * left[10]
+        z = wx * left[5] + wy * left[8] + wz * left[11]
+        if not z > 0:
             continue
-        s = s0[i] if (math.isfinite(s0[i]) and s0[i] > 0) else 0.1
-        lo, hi = 0.0, math.inf
-        warm = math.nan
-        tx, ty, tz = t[i, 0], t[i, 1], t[i, 2]
-        for _ in range(MAX_OUTER):
-            col, warm, slope = _col(q[i, 0] + s * tx, q[i, 1] + s * ty, q[i, 2] + s * tz,
-                                    tx, ty, tz, cam, fx, cx, n, level, warm)
-            f = col - ta
-            la = s if f < 0 else lo
-            ha = s if f > 0 else hi
-            s_new = s - f / slope
-            if not (s_new > la and s_new < ha):
-                s_new = 2.0 * s if math.isinf(ha) else 0.5 * (la + ha)
-            converged = abs(s_new - s) <= tol
-            s, lo, hi = s_new, la, ha
-            if converged:
-                out[i] = s
-                break
+        ul, vl = lfx * x / z + lcx, lfy * y / z + lcy
+        cx_, cy_ = (ul - lcx) / lfx, (vl - lcy) / lfy
+        dx = left[3] * cx_ + left[4] * cy_ + left[5]
+        dy = left[6] * cx_ + left[7] * cy_ + left[8]
+        dz = left[9] * cx_ + left[10] * cy_ + left[11]
+        norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+        dx, dy, dz = dx / norm, dy / norm, dz / norm
+        if not dz < 0:
+            continue
+        s_q = -left[2] / dz
+        s_q -= (left[2] + s_q * dz - level) / dz  # intersect_ray's Newton step on flat water
+        if not s_q < math.sqrt(wx * wx + wy * wy + wz * wz):
+            continue
+        qx, qy, qz = left[0] + s_q * dx, left[1] + s_q * dy, left[2] + s_q * dz
+        eta = 1.0 / n
+        cos_i = -dz
+        k = 1.0 - eta * eta * (1.0 - cos_i * cos_i)
+        tx, ty = eta * dx, eta * dy
+        tz = eta * dz + (eta * cos_i - math.sqrt(k))
+        za = -az  # Eq. 5 (refraction.rectify_depth) in the paper frame: depth below z = 0
+        if za > 0:
+            r2 = (ax - left[0]) ** 2 + (ay - left[1]) ** 2
+            big_h = za + left[2]
+            eq5 = za * math.sqrt(n * n * big_h * big_h + (n * n - 1.0) * r2) / big_h
+        else:
+            eq5 = za
+        s0 = (qz + eq5) / -tz
+        ta = ul - focal_baseline / z
+        if not math.isfinite(ta):
+            out[i, 0] = out[i, 1] = out[i, 2] = math.nan
+            continue
+        s = _one(qx, qy, qz, tx, ty, tz, ta, s0, right, rfx, rcx, n, level, tol)
+        out[i, 0], out[i, 1], out[i, 2] = qx + s * tx, qy + s * ty, qz + s * tz
 
 
 if AVAILABLE:
     _crossing_sin = numba.njit(_crossing_sin, cache=True, error_model="numpy")
     _col = numba.njit(_column, cache=True, error_model="numpy", fastmath=False)
     _prange = range
-    _kernel = numba.njit(_solve, cache=True, error_model="numpy", fastmath=False)
+    _one = numba.njit(_solve_one, cache=True, error_model="numpy", fastmath=False)
+    _rectify_kernel = numba.njit(_rectify, cache=True, error_model="numpy", fastmath=False,
+                                 nogil=True)
 else:  # pragma: no cover
-    _col, _prange, _kernel = _column, range, _solve
+    _col, _prange, _one, _rectify_kernel = _column, range, _solve_one, _rectify
 
 
-def solve_along_rays(origin: np.ndarray, direction: np.ndarray, target_u: np.ndarray,
-                     s0: np.ndarray, right_center: np.ndarray, right_rotation: np.ndarray,
-                     fx: float, cx: float, n_water: float, level: float = 0.0,
-                     tol: float = 1e-12) -> np.ndarray:
-    """Distance s (m) along each refracted left ray (origin q and unit direction t, (N, 3) in
-    W, q on the surface z = level) where the right camera (centre (3,) W, world-from-camera
-    rotation (3, 3), focal fx and principal column cx in px) sees column ``target_u`` (N,)
-    px through flat water of index ``n_water``; s0: first guesses (m); NaN where the search
-    does not converge."""
-    cam = np.concatenate([np.asarray(right_center, float).ravel(),
-                          np.asarray(right_rotation, float).ravel()])
-    out = np.empty(len(target_u))
-    _kernel(np.ascontiguousarray(origin, float), np.ascontiguousarray(direction, float),
-            np.ascontiguousarray(target_u, float), np.ascontiguousarray(s0, float), cam,
-            float(fx), float(cx), float(n_water), float(level), float(tol), out)
+def _camera_array(cam) -> np.ndarray:
+    """(12,) centre (W, m) then world-from-camera rotation row-major, as the kernels take it."""
+    return np.concatenate([np.asarray(cam.center, float).ravel(),
+                           np.asarray(cam.rotation, float).ravel()])
+
+
+CHUNK_POINTS = 32768
+"""Points per task when ``rectify_flat`` splits a frame over threads."""
+
+
+@lru_cache(maxsize=1)
+def _pool(workers: int) -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(max_workers=workers, thread_name_prefix="exact_flat")
+
+
+def _workers() -> int:
+    """Threads for ``rectify_flat``: the CPUs this process may run on."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def rectify_flat(apparent_points_w: np.ndarray, rig, n_water: float, level: float = 0.0,
+                 tol: float = 1e-12) -> np.ndarray:
+    """``refraction.rectify_exact`` on the flat surface z = level, as one compiled pass:
+    true points (N, 3) in W (m) of the apparent points (N, 3) in W; the same answers as the
+    NumPy path (tests hold them within 1e-9 m).
+
+    Large inputs are cut into CHUNK_POINTS pieces run on a thread pool (the kernel releases
+    the GIL): every point is solved on its own, so the result is the same bits however it
+    is cut. Plain threads rather than numba's parallel loop, whose OpenMP workers spin after
+    each call and slowed the next OpenBLAS product 6 -> 160 ms on 2 cores (measured), and
+    whose workqueue layer must not be entered from two threads at once (Dask workers)."""
+    a = np.ascontiguousarray(apparent_points_w, float).reshape(-1, 3)
+    out = np.empty_like(a)
+    lc, rc = rig.left, rig.right
+    args = (_camera_array(lc), float(lc.fx), float(lc.fy), float(lc.cx), float(lc.cy),
+            _camera_array(rc), float(rc.fx), float(rc.cx), float(rig.focal_baseline),
+            float(n_water), float(level), float(tol))
+    workers = _workers()
+    if workers == 1 or a.shape[0] <= CHUNK_POINTS:
+        _rectify_kernel(a, *args, out)
+        return out
+    cuts = range(0, a.shape[0], CHUNK_POINTS)
+    jobs = [_pool(workers).submit(_rectify_kernel, a[i:i + CHUNK_POINTS], *args,
+                                  out[i:i + CHUNK_POINTS]) for i in cuts]
+    for job in jobs:
+        job.result()
     return out

@@ -161,9 +161,11 @@ def rectify_exact(apparent_points_w, rig: StereoRig, n_water: float = N_WATER,
     """
     _check_h_n(rig.height, n_water)
     a = np.asarray(apparent_points_w, float)
+    surf = FlatSurface() if surface is None else surface
+    if exact_flat.AVAILABLE and isinstance(surf, FlatSurface):  # the compiled, fused kernel
+        return exact_flat.rectify_flat(a, rig, n_water, surf.level).reshape(a.shape)
     flat = a.reshape(-1, 3)
     out = flat.copy()
-    surf = FlatSurface() if surface is None else surface
     cam = rig.left
     ul, vl, za = cam.project(flat)
     ray = cam.ray_directions(ul, vl)
@@ -175,10 +177,6 @@ def rectify_exact(apparent_points_w, rig: StereoRig, n_water: float = N_WATER,
         t = refract(ray[under], normals(surf, q[:, 0], q[:, 1]), 1.0 / n_water)
         s0 = (q[:, 2] + _eq5_start(flat[under], rig, n_water)) / -t[:, 2]
         target = ul[under] - rig.focal_baseline / za[under]
-        if exact_flat.AVAILABLE and isinstance(surf, FlatSurface):  # the compiled kernel
-            s = exact_flat.solve_along_rays(q, t, target, s0, rig.right.center, rig.right.rotation,
-                                            rig.right.fx, rig.right.cx, n_water, surf.level)
-        else:
-            s = _solve_along_ray(q, t, target, s0, rig, n_water, surface)
+        s = _solve_along_ray(q, t, target, s0, rig, n_water, surface)
         out[under] = q + s[:, None] * t
     return out.reshape(a.shape)
