@@ -232,13 +232,20 @@ def rectify_flat(apparent_points_w: np.ndarray, rig, n_water: float, level: floa
     args = (_camera_array(lc), float(lc.fx), float(lc.fy), float(lc.cx), float(lc.cy),
             _camera_array(rc), float(rc.fx), float(rc.cx), float(rig.focal_baseline),
             float(n_water), float(level), float(tol))
+    return run_chunked(_rectify_kernel, a, args, out)
+
+
+def run_chunked(kernel, points: np.ndarray, args: tuple, out: np.ndarray) -> np.ndarray:
+    """``kernel(points, *args, out)`` for a nogil kernel whose rows are independent, cut into
+    CHUNK_POINTS rows per task over the module's thread pool when there are several CPUs
+    (the same bits however it is cut); returns ``out``."""
     workers = _workers()
-    if workers == 1 or a.shape[0] <= CHUNK_POINTS:
-        _rectify_kernel(a, *args, out)
+    if workers == 1 or points.shape[0] <= CHUNK_POINTS:
+        kernel(points, *args, out)
         return out
-    cuts = range(0, a.shape[0], CHUNK_POINTS)
-    jobs = [_pool(workers).submit(_rectify_kernel, a[i:i + CHUNK_POINTS], *args,
-                                  out[i:i + CHUNK_POINTS]) for i in cuts]
+    jobs = [_pool(workers).submit(kernel, points[i:i + CHUNK_POINTS], *args,
+                                  out[i:i + CHUNK_POINTS])
+            for i in range(0, points.shape[0], CHUNK_POINTS)]
     for job in jobs:
         job.result()
     return out

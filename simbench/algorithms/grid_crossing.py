@@ -8,7 +8,9 @@ analytic and its Jacobian by forward differences (step STEP m), to |dq| <= TOL i
 components; the height field's elevation and slopes are bilinear in the grid's cells, the
 edge values held outside (``GridSurface._cells``). NaN where Newton does not converge.
 
-One thread, like ``exact_flat`` (numba's parallel threads slowed the NumPy work around them).
+Large inputs run in chunks on ``exact_flat``'s thread pool (the kernel releases the GIL; the
+same bits however cut); not numba's parallel loop, whose spinning threads slowed the NumPy
+work around them.
 Used by ``fermat.surface_crossing`` when numba is installed (``exact_flat.AVAILABLE``).
 """
 
@@ -75,7 +77,7 @@ def _flat_start(c, sx_, sy_, sz_, n):
     return c[0] + q * dx / big_d, c[1] + q * dy / big_d
 
 
-def _crossings(c, s, n, grid, z, gx, gy, out):
+def _crossings(s, c, n, grid, z, gx, gy, out):
     for k in range(s.shape[0]):
         out[k, 0] = out[k, 1] = out[k, 2] = math.nan
         sx_, sy_, sz_ = s[k, 0], s[k, 1], s[k, 2]
@@ -109,7 +111,7 @@ if exact_flat.AVAILABLE:
     _lerp = numba.njit(_lerp, **_jit)
     _grad = numba.njit(_gradient, **_jit)
     _start = numba.njit(_flat_start, **_jit)
-    _kernel = numba.njit(_crossings, **_jit)
+    _kernel = numba.njit(_crossings, nogil=True, **_jit)
 else:  # pragma: no cover - depends on the install
     _kernel = None
 
@@ -124,9 +126,10 @@ def grid_crossings(camera_center: np.ndarray, points_w: np.ndarray, n_water: flo
     grid = np.array([surface.x0, surface.y0, surface.dx, surface.dy, surface.z.shape[0],
                      surface.z.shape[1]], float)
     out = np.empty_like(flat)
-    _kernel(np.ascontiguousarray(camera_center, float), flat, float(n_water), grid,
-            np.ascontiguousarray(surface.z), np.ascontiguousarray(surface.sx),
-            np.ascontiguousarray(surface.sy), out)
+    exact_flat.run_chunked(_kernel, flat, (np.ascontiguousarray(camera_center, float),
+                                           float(n_water), grid, np.ascontiguousarray(surface.z),
+                                           np.ascontiguousarray(surface.sx),
+                                           np.ascontiguousarray(surface.sy)), out)
     # Far from the root Newton's iterates are sensitive to the last bit: on about 1 in 100,000
     # points (measured on random seas) the compiled arithmetic wanders off where NumPy's
     # converges. Those few get the NumPy path, so the kernel never loses a crossing.

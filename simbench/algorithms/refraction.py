@@ -80,11 +80,12 @@ def _underwater(points_w, surface: WaterSurface | None):
 
 
 def _seen_at(camera, points_w, under, n_water, surface):
-    """Pixel (u, v) at which ``camera`` sees each point, through the water where ``under``."""
+    """(u, v) pixel at which ``camera`` sees each point, through the water where ``under``,
+    and the point it looks at: the surface crossing, or the point itself above water."""
     q = surface_crossing(camera.center, points_w, n_water, surface)
     q = np.where(under[..., None], q, points_w)
     u, v, _ = camera.project(q)
-    return u, v
+    return u, v, q
 
 
 def apparent_point(true_points_w, rig: StereoRig, n_water: float = N_WATER,
@@ -97,15 +98,25 @@ def apparent_point(true_points_w, rig: StereoRig, n_water: float = N_WATER,
     Points above the water are returned as they are (zero vertical disparity); NaN where
     the disparity is not positive or a surface crossing was not found.
     """
+    apparent, vertical, _ = apparent_point_and_crossing(true_points_w, rig, n_water, surface)
+    return apparent, vertical
+
+
+def apparent_point_and_crossing(true_points_w, rig: StereoRig, n_water: float = N_WATER,
+                                surface: WaterSurface | None = None):
+    """``apparent_point``'s (apparent points, vertical disparity) and, (..., 3) in W (m), the
+    point the right camera looks at for each: where its light path crosses the surface (the
+    true point itself above water; NaN where no crossing was found). For callers that trace
+    the right camera's path further (the renderer's occlusion test)."""
     _check_h_n(rig.height, n_water)
     s = np.asarray(true_points_w, float)
     under = _underwater(s, surface)
-    ul, vl = _seen_at(rig.left, s, under, n_water, surface)
-    ur, vr = _seen_at(rig.right, s, under, n_water, surface)
+    ul, vl, _ = _seen_at(rig.left, s, under, n_water, surface)
+    ur, vr, q_right = _seen_at(rig.right, s, under, n_water, surface)
     disparity = ul - ur
     with np.errstate(divide="ignore", invalid="ignore"):
         z = np.where(disparity > 0, rig.focal_baseline / disparity, np.nan)
-    return rig.left.back_project(ul, vl, z), vl - vr
+    return rig.left.back_project(ul, vl, z), vl - vr, q_right
 
 
 def _eq5_start(apparent_w, rig, n_water):

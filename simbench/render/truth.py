@@ -19,8 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from simbench.algorithms.camera import StereoRig
-from simbench.algorithms.fermat import surface_crossing
-from simbench.algorithms.refraction import apparent_point
+from simbench.algorithms.refraction import apparent_point_and_crossing
 from simbench.algorithms.surface import refract
 
 PIXEL_TOL = 0.5
@@ -46,10 +45,14 @@ def cast(mi, scene, origins: np.ndarray, dirs: np.ndarray) -> Hits:
         return _cast_scalar(mi, scene, origins, dirs)
     ray = mi.Ray3f(mi.Point3f(origins.T.astype(np.float32)), mi.Vector3f(dirs.T.astype(np.float32)))
     si = scene.ray_intersect(ray)
-    valid = np.array(si.is_valid(), bool)
-    shape = np.where(valid, np.array(dr.reinterpret_array(mi.UInt32, si.shape)), 0)
-    t = np.where(valid, np.array(si.t, float), np.inf)
-    return Hits(t, np.array(si.p, float).T, np.array(si.sh_frame.n, float).T, shape)
+    fields = (si.is_valid(), dr.reinterpret_array(mi.UInt32, si.shape), si.t, si.p, si.sh_frame.n)
+    # one kernel for all five: converting each lazily would trace the intersection five times
+    # (3-6x the cost, measured on an 848x480 frame)
+    dr.eval(*fields)
+    valid, shape, t, p, n = fields
+    valid = np.array(valid, bool)
+    return Hits(np.where(valid, np.array(t, float), np.inf), np.array(p, float).T,
+                np.array(n, float).T, np.where(valid, np.array(shape), 0))
 
 
 def _cast_scalar(mi, scene, origins: np.ndarray, dirs: np.ndarray) -> Hits:
@@ -115,12 +118,11 @@ def _occluded(mi, built, start: np.ndarray, end: np.ndarray) -> np.ndarray:
     return (h.t < length - 1e-4) & (h.shape != built.water_shape_id)
 
 
-def _right_sees(mi, built, rig, p, under, n_water, surface):
-    """True where the right camera's light path to p is free (both legs)."""
+def _right_sees(mi, built, rig, p, under, q):
+    """True where the right camera's light path to p is free (both legs; q: where it crosses
+    the surface, p itself above water)."""
     cr = np.broadcast_to(rig.right.center, p.shape)
-    q = p.copy()
-    if under.any():
-        q[under] = surface_crossing(rig.right.center, p[under], n_water, surface)
+    q = np.where(under[:, None], q, p)
     blocked = _occluded(mi, built, cr, q - 1e-4 * (q - cr) / np.linalg.norm(q - cr, axis=-1,
                                                                            keepdims=True))
     blocked[under] |= _occluded(mi, built, q[under] + 1e-4 * (p[under] - q[under]), p[under] * 1.0)
@@ -144,7 +146,9 @@ def pixel_truth(mi, built, rig: StereoRig, n_water: float, surface=None) -> Pixe
     have = np.isfinite(p).all(-1)
     app = np.full(p.shape, np.nan)
     vdisp = np.full(len(p), np.nan)
-    app[have], vdisp[have] = apparent_point(p[have], rig, n_water, surface)
+    q_right = np.full(p.shape, np.nan)
+    app[have], vdisp[have], q_right[have] = apparent_point_and_crossing(p[have], rig, n_water,
+                                                                        surface)
     uu, vv = (a.reshape(-1) for a in np.meshgrid(np.arange(cam.width, dtype=float),
                                                  np.arange(cam.height, dtype=float)))
     ua, va, za = cam.project(app)
@@ -153,7 +157,7 @@ def pixel_truth(mi, built, rig: StereoRig, n_water: float, surface=None) -> Pixe
     in_right = rig.right.in_image(ur, va - vdisp)
     valid = have & back & in_right & np.isfinite(za)
     sees = np.zeros(len(p), bool)
-    sees[valid] = _right_sees(mi, built, rig, p[valid], under[valid], n_water, surface)
+    sees[valid] = _right_sees(mi, built, rig, p[valid], under[valid], q_right[valid])
     valid &= sees
     obj = _object_ids(built.shape_obj_ids, shape)
     return PixelTruth(
