@@ -1,11 +1,12 @@
 """Fermat's surface crossing on a gridded height field, compiled: ``fermat``'s 2-D Newton as
 one numba kernel over the points.
 
-For every point the same computation as ``fermat._height_field_crossing`` on a
+For every point the same equations as ``fermat._height_field_crossing`` on a
 ``surface.GridSurface``: start at the flat-water crossing (z = 0), then Newton on the
 horizontal position of Q for a stationary path length |Q - C| + n |S - Q|, the gradient
-analytic and its Jacobian by forward differences (step STEP m), to |dq| <= TOL in both
-components; the height field's elevation and slopes are bilinear in the grid's cells, the
+analytic and, unlike the NumPy path's forward differences (step STEP m), its Jacobian
+analytic too (one evaluation per step instead of three; the same root), to |dq| <= TOL in
+both components; the height field's elevation and slopes are bilinear in the grid's cells, the
 edge values held outside (``GridSurface._cells``). NaN where Newton does not converge.
 
 Large inputs run in chunks on ``exact_flat``'s thread pool (the kernel releases the GIL; the
@@ -62,6 +63,54 @@ def _gradient(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy):
     return wx + wz * slx, wy + wz * sly, qz
 
 
+def _d_lerp(a, i, j, u, v, grid):
+    """(d/dx, d/dy) (per m) of the bilinear interpolant of ``a`` in cell (i, j) at (u, v)."""
+    ddx = ((1 - u) * (a[i, j + 1] - a[i, j]) + u * (a[i + 1, j + 1] - a[i + 1, j])) / grid[2]
+    ddy = ((1 - v) * (a[i + 1, j] - a[i, j]) + v * (a[i + 1, j + 1] - a[i, j + 1])) / grid[3]
+    return ddx, ddy
+
+
+def _gradient_jacobian(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy):
+    """``_gradient``'s two components g and their analytic Jacobian d g_i / d q_j (per m):
+    with w = a / |a| - n b / |b| (a = Q - C, b = S - Q) and Q moving by m_j = (e_j, dz/dq_j),
+    d w = (m - a^ (a^ . m)) / |a| + n (m - b^ (b^ . m)) / |b|, and g_i = w_i + w_z s_i with
+    the bilinear slopes s and their cell derivatives. Outside the grid (edge values held) the
+    derivatives along the clamped axis are 0."""
+    i, j, u, v = _cell(qx, qy, grid)
+    qz = _lerp(z, i, j, u, v)
+    slx, sly = _lerp(gx, i, j, u, v), _lerp(gy, i, j, u, v)
+    zx, zy = _d_lerp(z, i, j, u, v, grid)
+    sxx, sxy = _d_lerp(gx, i, j, u, v, grid)
+    syx, syy = _d_lerp(gy, i, j, u, v, grid)
+    fx = (qx - grid[0]) / grid[2]
+    fy = (qy - grid[1]) / grid[3]
+    if not (0.0 <= fx <= grid[5] - 1.000001):
+        zx = sxx = syx = 0.0
+    if not (0.0 <= fy <= grid[4] - 1.000001):
+        zy = sxy = syy = 0.0
+    ax, ay, az = qx - c[0], qy - c[1], qz - c[2]
+    bx, by, bz = sx_ - qx, sy_ - qy, sz_ - qz
+    la = math.sqrt(ax * ax + ay * ay + az * az)
+    lb = math.sqrt(bx * bx + by * by + bz * bz)
+    ax, ay, az, bx, by, bz = ax / la, ay / la, az / la, bx / lb, by / lb, bz / lb
+    wx, wy, wz = ax - n * bx, ay - n * by, az - n * bz
+    g0, g1 = wx + wz * slx, wy + wz * sly
+    # column j = 0 (m = (1, 0, zx)) and j = 1 (m = (0, 1, zy))
+    pa, pb = ax + az * zx, bx + bz * zx
+    dwx0 = (1.0 - ax * pa) / la + n * (1.0 - bx * pb) / lb
+    dwy0 = (-ay * pa) / la + n * (-by * pb) / lb
+    dwz0 = (zx - az * pa) / la + n * (zx - bz * pb) / lb
+    pa, pb = ay + az * zy, by + bz * zy
+    dwx1 = (-ax * pa) / la + n * (-bx * pb) / lb
+    dwy1 = (1.0 - ay * pa) / la + n * (1.0 - by * pb) / lb
+    dwz1 = (zy - az * pa) / la + n * (zy - bz * pb) / lb
+    j00 = dwx0 + dwz0 * slx + wz * sxx
+    j01 = dwx1 + dwz1 * slx + wz * sxy
+    j10 = dwy0 + dwz0 * sly + wz * syx
+    j11 = dwy1 + dwz1 * sly + wz * syy
+    return g0, g1, j00, j01, j10, j11
+
+
 def _flat_start(c, sx_, sy_, sz_, n):
     """The crossing's horizontal position on flat water at z = 0 (``fermat._flat_crossing``)."""
     hc, d = c[2], -sz_
@@ -85,11 +134,7 @@ def _crossings(s, c, n, grid, z, gx, gy, out):
         if not (math.isfinite(qx) and math.isfinite(qy)):
             continue
         for _ in range(MAX_ITER):
-            g0, g1, _z = _grad(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy)
-            a0, a1, _z = _grad(qx + STEP, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy)
-            b0, b1, _z = _grad(qx, qy + STEP, c, sx_, sy_, sz_, n, grid, z, gx, gy)
-            j00, j10 = (a0 - g0) / STEP, (a1 - g1) / STEP
-            j01, j11 = (b0 - g0) / STEP, (b1 - g1) / STEP
+            g0, g1, j00, j01, j10, j11 = _grad_jac(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy)
             det = j00 * j11 - j01 * j10
             d0 = (j11 * g0 - j01 * g1) / det
             d1 = (j00 * g1 - j10 * g0) / det
@@ -110,6 +155,8 @@ if exact_flat.AVAILABLE:
     _cell = numba.njit(_cell, **_jit)
     _lerp = numba.njit(_lerp, **_jit)
     _grad = numba.njit(_gradient, **_jit)
+    _d_lerp = numba.njit(_d_lerp, **_jit)
+    _grad_jac = numba.njit(_gradient_jacobian, **_jit)
     _start = numba.njit(_flat_start, **_jit)
     _kernel = numba.njit(_crossings, nogil=True, **_jit)
 else:  # pragma: no cover - depends on the install
