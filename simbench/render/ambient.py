@@ -13,6 +13,7 @@ Absorption is left to the integrator (it knows each point's depth). RGB, sky uni
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -93,7 +94,15 @@ def _environments(sky: Sky, n: float, l_up: np.ndarray):
 
 def ambient_fit(sky: Sky, n_water: float, seabed_albedo: float, seabed_depth: float = 0.4,
                 sigma=(0.0, 0.0, 0.0), passes: int = 4) -> AmbientFit:
-    """Fit E(n_z) in air and under water for this sky, water index and seabed."""
+    """Fit E(n_z) in air and under water for this sky, water index and seabed (cached: the
+    same inputs come back every frame of a run, and the fit takes ~0.1 s)."""
+    return _ambient_fit(sky, float(n_water), float(seabed_albedo), float(seabed_depth),
+                        tuple(float(v) for v in np.ravel(sigma)), int(passes))
+
+
+@lru_cache(maxsize=32)
+def _ambient_fit(sky: Sky, n_water: float, seabed_albedo: float, seabed_depth: float,
+                 sigma: tuple, passes: int) -> AmbientFit:
     theta, dtheta = _zenith_angles()
     sun_down = sky.sun_irradiance * sky.sun_direction[2] * (
         1 - fresnel_unpolarised(sky.sun_direction[2], n_water))
@@ -110,5 +119,8 @@ def ambient_fit(sky: Sky, n_water: float, seabed_albedo: float, seabed_depth: fl
     upper = (np.cos(theta) > 0)[:, None]
     tir = _irradiance(np.where(upper, unit, 0.0), theta, dtheta)[:, 0]
     fit = lambda e: np.polynomial.polynomial.polyfit(N_Z, e, 3)  # noqa: E731
-    return AmbientFit(fit(e_air), fit(e_water), fit(_irradiance(window, theta, dtheta)), fit(tir),
-                      l_up * atten)
+    out = AmbientFit(fit(e_air), fit(e_water), fit(_irradiance(window, theta, dtheta)), fit(tir),
+                     l_up * atten)
+    for a in (out.air, out.water, out.window, out.tir, out.seabed_radiance):
+        a.setflags(write=False)  # shared by every caller of the cache
+    return out

@@ -73,9 +73,10 @@ class BuiltScene:
     integrator: str
 
 
-def _mesh(mi, name: str, m: MeshArrays, bsdf: dict, interior: dict | None = None):
+def _mesh(mi, name: str, m: MeshArrays, bsdf, interior: dict | None = None):
+    """A Mitsuba mesh of ``m`` with ``bsdf`` (a dict to load, or a loaded BSDF to share)."""
     props = mi.Properties()
-    props["bsdf"] = mi.load_dict(bsdf)
+    props["bsdf"] = mi.load_dict(bsdf) if isinstance(bsdf, dict) else bsdf
     if interior is not None:
         props["interior"] = mi.load_dict(interior)
     mesh = mi.Mesh(name, vertex_count=len(m.vertices), face_count=len(m.faces),
@@ -99,6 +100,29 @@ def _diffuse(mi, texture: np.ndarray, albedo: float) -> dict:
     return {"type": "diffuse", "reflectance": {"type": "bitmap", "bitmap": bitmap,
                                                 "filter_type": "bilinear", "wrap_mode": "repeat",
                                                 "raw": True}}
+
+
+_BSDFS: dict = {}
+"""Loaded diffuse BSDFs by (variant, id(texture), albedo), each beside its texture array so
+that a recycled id never matches: a frame's scene shares them with the frames before (a
+1024 px texture is 12 MB to convert; the textures themselves are cached, read-only, in
+``parts``). At most BSDF_CACHE entries."""
+BSDF_CACHE = 64
+
+
+def diffuse_bsdf(mi, texture: np.ndarray, albedo: float):
+    """The loaded BSDF of ``_diffuse(mi, texture, albedo)``, shared between scenes when the
+    same (read-only) texture array comes again."""
+    key = (mi.variant(), id(texture), float(albedo))
+    hit = _BSDFS.get(key)
+    if hit is not None and hit[0] is texture and not texture.flags.writeable:
+        return hit[1]
+    bsdf = mi.load_dict(_diffuse(mi, texture, albedo))
+    if not texture.flags.writeable:
+        if len(_BSDFS) >= BSDF_CACHE:
+            _BSDFS.pop(next(iter(_BSDFS)))
+        _BSDFS[key] = (texture, bsdf)
+    return bsdf
 
 
 @lru_cache(maxsize=8)
@@ -134,10 +158,10 @@ def build_scene(mi, parts: SceneParts, rig: StereoRig, integrator: dict, spp: in
     water_bsdf = {"type": "dielectric", "int_ior": parts.optics.ior, "ext_ior": 1.0}
     shapes = {"water": _mesh(mi, "water", parts.water, water_bsdf, medium)}
     mesh, tex, albedo = parts.seabed
-    shapes["seabed"] = _mesh(mi, "seabed", mesh, _diffuse(mi, tex, albedo))
+    shapes["seabed"] = _mesh(mi, "seabed", mesh, diffuse_bsdf(mi, tex, albedo))
     ids = {}
     for obj_id, mesh, tex, albedo in parts.obstacles:
-        shapes[f"obj_{obj_id}"] = _mesh(mi, f"obj_{obj_id}", mesh, _diffuse(mi, tex, albedo))
+        shapes[f"obj_{obj_id}"] = _mesh(mi, f"obj_{obj_id}", mesh, diffuse_bsdf(mi, tex, albedo))
     scene_dict = {"type": "scene", "integrator": integrator,
                   "sky": {"type": "envmap", "bitmap": mi.Bitmap(_sky_bitmap(parts.sky)),
                           "to_world": mi.ScalarTransform4f(ENVMAP_TO_WORLD.tolist())},
