@@ -158,19 +158,22 @@ def cmd_process(args) -> int:
         first = err.errors()[0]["msg"] if hasattr(err, "errors") else str(err)
         raise ConfigError(f"process: {first}") from None
     out = _writable_dir(args.out)
-    metrics = run_process(args.recording, out, args.height_m, math.radians(args.pitch_deg), Chain.of(cfg))
-    print(f"Processed {len(metrics['frames'])} frames of {args.recording} (no truth: estimates "
-          f"only); report: {out / 'report.md'}")
+    metrics = run_process(args.recording, out, args.height_m, math.radians(args.pitch_deg),
+                          Chain.of(cfg), source=args.source)
+    print(f"Processed {len(metrics['frames'])} frames of {args.recording} ({metrics['source']} "
+          f"source; no truth: estimates only); report: {out / 'report.md'}")
     return 0
 
 
 @_need("render")
 def cmd_generate(args) -> int:
-    from simbench.bench.datasets.writer import (DatasetError, GenerateConfig, GenerationTimes,
-                                         clean_partial, generate)
+    from simbench.bench.datasets.writer import (FORMATS, DatasetError, GenerateConfig,
+                                                GenerationTimes, check_format, clean_partial,
+                                                generate, write_format)
     from simbench.scenes.presets import get_preset
 
     get_preset(args.preset)
+    check_format(args.format)
     cfg = GenerateConfig(preset=args.preset, duration_s=args.duration, fps=args.fps,
                          seed=args.seed, layout=args.layout or args.preset.split("-")[0],
                          resolution=tuple(args.resolution), spp=args.spp)
@@ -189,10 +192,9 @@ def cmd_generate(args) -> int:
     print(f"Dataset: {path} ({len(cfg.frame_times)} frames; {times.frames_rendered} rendered now, "
           f"{rate:.1f} frames/min; simulation {times.simulation_s:.1f} s, rendering + truth "
           f"{times.rendering_s:.1f} s, writing {times.writing_s:.1f} s)")
-    if args.format == "rosbag2":
-        from simbench.bench.datasets.rosbag2 import bag_path, write_rosbag2
-
-        print(f"ROS 2 bag (MCAP): {write_rosbag2(path, bag_path(path))}")
+    written = write_format(args.format, path)
+    if written is not None:
+        print(f"{FORMATS[args.format].what}: {written}")
     return 0
 
 
@@ -354,13 +356,21 @@ def build_parser() -> argparse.ArgumentParser:
     from simbench.bench.datasets.writer import FORMATS
 
     gen.add_argument("--format", choices=tuple(FORMATS), default="euroc",
-                     help="euroc (default) or also rosbag2: a ROS 2 bag (MCAP) in OUT.rosbag2")
+                     help="euroc (default); or also rosbag2: a ROS 2 bag (MCAP) in OUT.rosbag2; "
+                          "or also realsense: a RealSense recording OUT.db3")
     gen.add_argument("--restart", action="store_true", help="discard a partial build, start clean")
     gen.add_argument("--quiet", action="store_true", help="no progress bar")
     gen.add_argument("--out", required=True)
     gen.set_defaults(func=cmd_generate)
-    proc = sub.add_parser("process", help="the chain on a recording (EuRoC-layout folder), no truth")
-    proc.add_argument("recording", help="a EuRoC-layout folder (mav0/cam0, cam1, imu0)")
+    proc = sub.add_parser("process", help="the chain on a recording (EuRoC folder or RealSense "
+                                          "file), no truth")
+    proc.add_argument("recording", help="a EuRoC-layout folder (mav0/cam0, cam1, imu0) or a "
+                                        "RealSense recording (.db3 / .bag: IR pair and / or depth, "
+                                        "accel, gyro)")
+    proc.add_argument("--source", choices=("ir", "depth"), default=None,
+                      help="what the chain starts from: ir (the IR pair through the matcher) or "
+                           "depth (the camera's own z16 depth); default ir where the pair is "
+                           "recorded, else depth")
     proc.add_argument("--height-m", type=_number(float, 0.0, 10.0, " m"), required=True,
                       help="left camera above the mean water level (m; the recording cannot know it)")
     proc.add_argument("--pitch-deg", type=_number(float, -89.0, 89.0, " deg"), required=True,

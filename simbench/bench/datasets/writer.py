@@ -33,14 +33,68 @@ CHUNK_S = 10.0
 """Seconds of the run simulated, written and rendered per piece (memory holds one piece)."""
 FOLDERS = ("cam0", "cam1", "depth0", "apparent0", "objects0")
 LAYOUTS = ("harbor", "pool", "fig11")
-FORMATS = {"euroc": None, "rosbag2": "simbench.bench.datasets.rosbag2:write_rosbag2"}
-"""Output formats of ``simbench generate``: the EuRoC layout always; each other format names
-its writer, ``writer(dataset, out)``, called on the complete dataset (rosbag2: the sibling
-folder ``<out>.rosbag2``, rosbag2.bag_path)."""
 
 
 class DatasetError(ValueError):
     """A dataset that is partial, missing files or corrupt."""
+
+
+@dataclass(frozen=True)
+class OutputFormat:
+    """An output of ``simbench generate`` beside the EuRoC folder. writer:
+    ``"module:function"``, ``writer(dataset, out) -> out``, called on the complete dataset;
+    suffix: ``out`` is the dataset's sibling ``<dataset><suffix>``; what: its name in
+    messages; needs: ``"module"`` (must import) or ``"module:function"`` (called, raises
+    ConfigError) for each dependency, checked before any work starts; extra: the pip extra."""
+
+    writer: str
+    suffix: str
+    what: str
+    needs: tuple[str, ...]
+    extra: str = "camera"
+
+
+FORMATS = {"euroc": None,
+           "rosbag2": OutputFormat("simbench.bench.datasets.rosbag2:write_rosbag2", ".rosbag2",
+                                   "ROS 2 bag (MCAP)", ("rosbags.rosbag2", "rosbags.typesys")),
+           "realsense": OutputFormat("simbench.bench.datasets.realsense:write_realsense", ".db3",
+                                     "RealSense recording (rosbag2 sqlite)",
+                                     ("simbench.bench.datasets.realsense:load_pyrealsense2",))}
+"""Output formats of ``simbench generate``: the EuRoC layout always ("euroc": nothing more);
+each other format an OutputFormat (rosbag2: ``<out>.rosbag2/``, realsense: ``<out>.db3``)."""
+
+
+def _target(spec: str):
+    """The module (``"module"``) or the function (``"module:function"``) a spec names."""
+    import importlib
+
+    module, _, name = spec.partition(":")
+    mod = importlib.import_module(module)
+    return getattr(mod, name) if name else mod
+
+
+def check_format(name: str) -> None:
+    """ConfigError (one line, naming the extra) if format ``name`` cannot be written here."""
+    fmt = FORMATS[name]
+    for spec in fmt.needs if fmt else ():
+        try:
+            target = _target(spec)
+        except ImportError as err:
+            raise ConfigError(f"--format {name}: missing dependency {err.name or spec!r}: "
+                              f"pip install 'simbench[{fmt.extra}]'") from None
+        if callable(target):
+            target()
+
+
+def write_format(name: str, dataset: Path | str) -> Path | None:
+    """Write the complete dataset at ``dataset`` in format ``name`` to its sibling path
+    (OutputFormat.suffix); that path, or None for "euroc" (the dataset is all)."""
+    fmt = FORMATS[name]
+    if fmt is None:
+        return None
+    check_format(name)
+    dataset = Path(dataset)
+    return _target(fmt.writer)(dataset, dataset.with_name(dataset.name + fmt.suffix))
 
 
 @dataclass(frozen=True)
