@@ -7,6 +7,7 @@ import os
 import platform
 import time
 
+import simbench  # noqa: F401  (first: its OpenBLAS thread default must precede NumPy's load)
 import numpy as np
 
 
