@@ -55,6 +55,23 @@ def cast(mi, scene, origins: np.ndarray, dirs: np.ndarray) -> Hits:
                 np.array(n, float).T, np.where(valid, np.array(shape), 0))
 
 
+def cast_distance(mi, scene, origins: np.ndarray, dirs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(distance t (m, inf = miss), Mitsuba shape id (0 = miss)) of rays (N, 3) in W: the
+    preliminary intersection only (no shading frame; what an occlusion test needs, at a
+    fraction of ``cast``'s cost), the same t and shape as ``cast``."""
+    import drjit as dr
+
+    if mi.variant().startswith("scalar"):
+        hits = _cast_scalar(mi, scene, origins, dirs)
+        return hits.t, hits.shape
+    ray = mi.Ray3f(mi.Point3f(origins.T.astype(np.float32)), mi.Vector3f(dirs.T.astype(np.float32)))
+    pi = scene.ray_intersect_preliminary(ray)
+    fields = (pi.is_valid(), dr.reinterpret_array(mi.UInt32, pi.shape), pi.t)
+    dr.eval(*fields)
+    valid = np.array(fields[0], bool)
+    return np.where(valid, np.array(fields[2], float), np.inf), np.where(valid, np.array(fields[1]), 0)
+
+
 def _cast_scalar(mi, scene, origins: np.ndarray, dirs: np.ndarray) -> Hits:
     """``cast`` under scalar_rgb: one ray at a time (slow; for machines without a JIT backend)."""
     from .mitsuba_scene import shape_ids
@@ -114,8 +131,8 @@ def _occluded(mi, built, start: np.ndarray, end: np.ndarray) -> np.ndarray:
     seg = end - start
     length = np.linalg.norm(seg, axis=-1)
     d = seg / np.where(length > 0, length, 1.0)[:, None]
-    h = cast(mi, built.scene, start, d)
-    return (h.t < length - 1e-4) & (h.shape != built.water_shape_id)
+    t, shape = cast_distance(mi, built.scene, start, d)
+    return (t < length - 1e-4) & (shape != built.water_shape_id)
 
 
 def _right_sees(mi, built, rig, p, under, q):
