@@ -2,11 +2,13 @@
 
 - split integrator (4 spp) vs Mitsuba's volpath reference (4 spp): one image each;
 - per-pixel truth (ray casts + Fermat apparent depth) vs the split image;
-- multi-row SGBM vs plain SGBM on the rendered pair.
+- the refraction-tolerant matcher (``match_multirow``: plain SGBM, the vertical-disparity field,
+  one SGBM pass on the field-warped band, ZNCC selection) vs plain SGBM on the rendered pair;
+  its target is <= 5x.
 The first render of a process pays the JIT compile; every case is timed after a warm-up.
 Run ``python benchmarks/bench_render.py [--quick]``; ``run()`` returns the numbers for run_all.py.
-``quick`` renders a 212x120 frame (same FOV, scene and integrators) and times plain SGBM best of
-2 instead of 3: the same code paths, noisier ratios.
+``quick`` renders a 212x120 frame (same FOV, scene and integrators) and times both matchers best
+of 2 instead of 3: the same code paths, noisier ratios.
 """
 
 from __future__ import annotations
@@ -38,8 +40,9 @@ def run(quick: bool = False) -> list[dict]:
     t_truth = best(lambda: pixel_truth(mi, built["fresnel_split"], rig, 1.333), 2)
     left = to_mono8(render_linear(mi, built["fresnel_split"], 0, 4, 0))
     right = to_mono8(render_linear(mi, built["fresnel_split"], 1, 4, 1))
-    t_sgbm = best(lambda: match(left, right), 2 if quick else 3)
-    t_multi = best(lambda: match_multirow(left, right), 1)
+    repeats = 2 if quick else 3
+    t_sgbm = best(lambda: match(left, right), repeats)
+    t_multi = best(lambda: match_multirow(left, right), repeats)
     variant = mi.variant()
     frame = f"{resolution[0]}x{resolution[1]}"
     return [

@@ -39,7 +39,7 @@ def test_sgbm_recovers_a_known_shift():
 
 def test_multirow_matcher_survives_vertical_disparity():
     """A 5-row vertical offset (as refraction gives near range) defeats row-based SGBM;
-    the shifted-row search recovers the horizontal disparity."""
+    the vertical-disparity search recovers the horizontal disparity."""
     pytest.importorskip("cv2")
     from simbench.algorithms.stereo import match_multirow
 

@@ -5,8 +5,9 @@ zero-shift row of that matcher (it must be plain SGBM)."""
 import numpy as np
 import pytest
 
-from simbench.algorithms.stereo import (SgbmParams, _warp_row_shift, _zncc, depth_from_disparity,
-                                        horizontal_texture, match, match_multirow)
+from simbench.algorithms.stereo import (SgbmParams, _sample_right, _zncc, depth_from_disparity,
+                                        horizontal_texture, match, match_multirow,
+                                        vertical_disparity_field)
 
 # --- Eq. 1 -------------------------------------------------------------------------------
 
@@ -182,16 +183,19 @@ def _texture(shape=(30, 40), scale=1.0, seed=0):
 @pytest.mark.parametrize("scale", [1.0, 1e-2])
 def test_zncc_of_identical_inverted_and_affine_patches(scale):
     """ZNCC is +1 for identical or brightness/contrast-changed patches, -1 for an inverted one:
-    also for a faint (low-contrast) texture, whose variances are far below 1."""
+    also for a faint (low-contrast) texture, whose variances are far below 1 (float32
+    arithmetic: to about 1e-6)."""
+    pytest.importorskip("cv2")
     a = _texture(scale=scale)
     inner = (slice(5, -5), slice(5, -5))
-    np.testing.assert_allclose(_zncc(a, a, 9)[inner], 1.0, atol=1e-9)
-    np.testing.assert_allclose(_zncc(a, 3.0 * a + 17.0 * scale, 9)[inner], 1.0, atol=1e-9)
-    np.testing.assert_allclose(_zncc(a, 255.0 * scale - a, 9)[inner], -1.0, atol=1e-9)
-    np.testing.assert_allclose(_zncc(a, -2.0 * a, 5)[inner], -1.0, atol=1e-9)
+    np.testing.assert_allclose(_zncc(a, a, 9)[inner], 1.0, atol=1e-5)
+    np.testing.assert_allclose(_zncc(a, 3.0 * a + 17.0 * scale, 9)[inner], 1.0, atol=1e-5)
+    np.testing.assert_allclose(_zncc(a, 255.0 * scale - a, 9)[inner], -1.0, atol=1e-5)
+    np.testing.assert_allclose(_zncc(a, -2.0 * a, 5)[inner], -1.0, atol=1e-5)
 
 
 def test_zncc_of_unrelated_and_flat_patches():
+    pytest.importorskip("cv2")
     a, b = _texture(seed=1), _texture(seed=2)
     z = _zncc(a, b, 9)[5:-5, 5:-5]
     assert np.abs(z).max() < 0.6 and abs(z.mean()) < 0.1
@@ -201,6 +205,7 @@ def test_zncc_of_unrelated_and_flat_patches():
 
 
 def test_zncc_is_a_windowed_pearson_correlation():
+    pytest.importorskip("cv2")
     a, b = _texture(seed=3), _texture(seed=4)
     b = 0.5 * a + b  # correlated
     win = 7
@@ -208,25 +213,35 @@ def test_zncc_is_a_windowed_pearson_correlation():
     for v, u in [(10, 10), (15, 22), (20, 30)]:
         pa = a[v - 3:v + 4, u - 3:u + 4].ravel()
         pb = b[v - 3:v + 4, u - 3:u + 4].ravel()
-        assert got[v, u] == pytest.approx(np.corrcoef(pa, pb)[0, 1], abs=1e-9)
+        assert got[v, u] == pytest.approx(np.corrcoef(pa, pb)[0, 1], abs=1e-6)  # float32
 
 
-def test_warp_row_shift_samples_right_at_u_minus_d_and_v_minus_shift():
+def test_sample_right_reads_u_minus_d_and_v_minus_the_vertical_disparity():
+    pytest.importorskip("cv2")
     v, u = np.mgrid[0:12, 0:20].astype(float)
     right = 10.0 * v + u * u  # curved along u: linear interpolation is visible
     d = np.full(right.shape, 3.0)
-    w = _warp_row_shift(right, d, 2)
-    np.testing.assert_array_equal(w[2:, 3:], right[:-2, :-3])  # integer shift: exact samples
-    assert w.dtype == float
-    half = _warp_row_shift(right, np.full(right.shape, 0.5), 0)
-    # order-1 (bilinear) interpolation: the mean of the two neighbours, not (u - 0.5)^2
+    w = _sample_right(right, d, 2)
+    np.testing.assert_array_equal(w[2:, 3:], right[:-2, :-3])  # integer offsets: exact samples
+    assert w.dtype == np.float32
+    half = _sample_right(right, np.full(right.shape, 0.5), 0)
+    # bilinear interpolation: the mean of the two neighbours, not (u - 0.5)^2
     np.testing.assert_allclose(half[:, 1:], 0.5 * (right[:, :-1] + right[:, 1:]), atol=1e-9)
-    # outside the image and where the disparity is NaN: 0
-    assert np.all(w[:2] == 0.0) and np.all(w[:, :3] == 0.0)
+    # left of the image and where the disparity is NaN: 0 ...
+    assert np.all(w[:, :3] == 0.0)
     nan_d = d.copy()
     nan_d[5, 7] = np.nan
-    assert _warp_row_shift(right, nan_d, 0)[5, 7] == 0.0
-    assert _warp_row_shift(right.astype(np.uint8), d, 0)[5, 7] == right[5, 4]  # uint8 in
+    assert _sample_right(right, nan_d, 0)[5, 7] == 0.0
+    # ... above or below it: the edge row (a correlation window reaching past the edge)
+    np.testing.assert_array_equal(w[:2, 3:], np.broadcast_to(right[0, :-3], (2, 17)))
+    np.testing.assert_array_equal(_sample_right(right, d, -3)[-3:, 3:],
+                                  np.broadcast_to(right[-1, :-3], (3, 17)))
+    # a vertical disparity per pixel, and 8-bit images in
+    per_pixel = np.where(u < 10, 1.0, -1.0)
+    got = _sample_right(right, d, per_pixel)
+    np.testing.assert_array_equal(got[1:-1, 3:10], right[:-2, :7])
+    np.testing.assert_array_equal(got[1:-1, 10:], right[2:, 7:17])
+    assert _sample_right(right.astype(np.uint8), d, 0)[5, 7] == right[5, 4]
 
 
 # --- the multi-row matcher -------------------------------------------------------------------
@@ -258,6 +273,8 @@ def test_multirow_defaults_and_threshold():
     loose = match_multirow(left, right, shifts=(0, 1), params=p, min_zncc=-1.0)
     strict = match_multirow(left, right, shifts=(0, 1), params=p, min_zncc=0.99)
     assert np.isfinite(loose).sum() > np.isfinite(default).sum() > np.isfinite(strict).sum()
+    with pytest.raises(ValueError, match=r"^shifts must hold at least one vertical disparity"):
+        match_multirow(left, right, shifts=(), params=p)
 
 
 def test_multirow_finds_a_vertical_offset_in_either_direction():
@@ -272,6 +289,83 @@ def test_multirow_finds_a_vertical_offset_in_either_direction():
         got = match_multirow(left, right, shifts=(-4, -3, 0, 3, 4), params=p)[15:-15, 50:-15]
         good = np.isfinite(got) & (np.abs(got - shift) < 0.5)
         assert good.mean() > 0.95, rows
+
+
+def _smooth_pair(h, w, disparity, vertical, seed=5):
+    """A rectified 8-bit pair on a smooth random texture T: left(u, v) = T(u, v), right(u_R, v_R)
+    = T(u_R + disparity, v_R + vertical(u_R, v_R)): a known vertical disparity s = v_L - v_R
+    (px) by right pixel, sampled sub-pixel (cubic)."""
+    from scipy import ndimage
+
+    rng = np.random.default_rng(seed)
+    tex = ndimage.gaussian_filter(rng.uniform(0, 255, (h + 40, w + 80)), 1.5)
+    tex = (tex - tex.min()) / np.ptp(tex) * 255
+    v, u = np.mgrid[0:h, 0:w].astype(float)
+    left = ndimage.map_coordinates(tex, [v + 20, u + 40], order=3)
+    right = ndimage.map_coordinates(tex, [v + vertical(u, v) + 20, u + disparity + 40], order=3)
+    to8 = lambda a: np.clip(np.round(a), 0, 255).astype(np.uint8)  # noqa: E731
+    return to8(left), to8(right)
+
+
+def test_vertical_disparity_field_recovers_a_smooth_one_and_none():
+    """A vertical disparity growing linearly with the right column (-4 to +4 px, as refraction
+    gives towards the image sides) is found to 0.15 px; a pair without one gives a field below
+    the warp threshold everywhere."""
+    pytest.importorskip("cv2")
+    from simbench.algorithms.stereo import WARP_MIN_PX
+
+    p = SgbmParams(num_disparities=32)
+    slope = lambda u, v: 4.0 * (u - 180) / 180  # noqa: E731
+    left, right = _smooth_pair(160, 360, 14.0, slope)
+    field = vertical_disparity_field(left, right, -8, 8, p)
+    assert field.shape == left.shape and field.dtype == np.float32
+    want = slope(np.arange(360.0), 0)
+    np.testing.assert_allclose(field[:, 40:-20], np.broadcast_to(want[40:-20], (160, 300)),
+                               atol=0.15)
+    flat_left, flat_right = _smooth_pair(160, 360, 14.0, lambda u, v: 0 * u)
+    assert np.abs(vertical_disparity_field(flat_left, flat_right, -8, 8, p)).max() < WARP_MIN_PX
+    plain = match(left, right, p)
+    multi = match_multirow(left, right, shifts=range(-8, 9), params=p)
+    good = lambda d: np.mean(np.isfinite(d) & (np.abs(d - 14) < 0.5))  # noqa: E731
+    assert good(multi[20:-20, 50:-10]) > 0.98 > good(plain[20:-20, 50:-10]) + 0.2
+    # where the match (u - 14) has |s| < 0.2 px, below WARP_MIN_PX: plain SGBM's values
+    centre = (slice(20, -20), slice(185, 204))
+    kept = np.isfinite(multi[centre])
+    assert kept.mean() > 0.9
+    np.testing.assert_array_equal(multi[centre][kept], plain[centre][kept])
+
+
+def test_vertical_disparity_field_without_a_search_or_samples():
+    pytest.importorskip("cv2")
+    p = SgbmParams(num_disparities=32)
+    left, right = _smooth_pair(100, 200, 10.0, lambda u, v: 0 * u + 3)
+    three = vertical_disparity_field(left, right, 3, 3, p)  # one vertical disparity: that one
+    assert three.dtype == np.float32 and np.all(three == 3.0)
+    flat = np.full((100, 200), 90, np.uint8)  # no texture: no tile matches, no field
+    np.testing.assert_array_equal(vertical_disparity_field(flat, flat, -4, 4, p), 0.0)
+    small = left[:20]  # no room for a tile and its +-12 px search
+    np.testing.assert_array_equal(vertical_disparity_field(small, right[:20], -12, 12, p), 0.0)
+    with pytest.raises(ValueError, match="^left and right must be 8-bit mono images"):
+        vertical_disparity_field(left.astype(float), right, -4, 4, p)
+
+
+def test_multirow_finds_an_offset_band_and_leaves_the_other_rows_to_plain_sgbm():
+    """Rows from 100 down are seen 4 px lower by the right camera: the matcher finds them (plain
+    SGBM loses them); the rows without vertical disparity, well above the step, keep exactly
+    plain SGBM, where ZNCC agrees."""
+    pytest.importorskip("cv2")
+    p = SgbmParams(num_disparities=32)
+    left, right = _smooth_pair(200, 360, 14.0, lambda u, v: np.where(v >= 100, 4.0, 0.0))
+    plain = match(left, right, p)
+    multi = match_multirow(left, right, shifts=range(-8, 9), params=p)
+    good = lambda d: np.mean(np.isfinite(d) & (np.abs(d - 14) < 0.5))  # noqa: E731
+    assert good(plain[120:-15, 50:-10]) < 0.2
+    assert good(multi[120:-15, 50:-10]) > 0.98
+    top = multi[:60]
+    kept = np.isfinite(top)
+    assert kept.mean() > 0.8
+    np.testing.assert_array_equal(top[kept], plain[:60][kept])
+    assert np.all(np.isnan(top[np.isnan(plain[:60])]))
 
 
 def test_sgbm_without_opencv_says_how_to_install_it(monkeypatch):
