@@ -82,8 +82,9 @@ def _underwater(points_w, surface: WaterSurface | None):
 def _seen_at(camera, points_w, under, n_water, surface):
     """(u, v) pixel at which ``camera`` sees each point, through the water where ``under``,
     and the point it looks at: the surface crossing, or the point itself above water."""
-    q = surface_crossing(camera.center, points_w, n_water, surface)
-    q = np.where(under[..., None], q, points_w)
+    q = np.array(points_w, dtype=float)
+    if np.any(under):  # only the points under water have a crossing to find
+        q[under] = surface_crossing(camera.center, q[under], n_water, surface)
     u, v, _ = camera.project(q)
     return u, v, q
 
