@@ -25,14 +25,20 @@ def test_fig11_surface_scan_precision_and_recall_at_least_0_9(tmp_path):
         assert surface["precision"] >= 0.9 and surface["recall"] >= 0.9, (method, surface)
 
 
-def test_without_the_texture_rule_the_sky_reflection_comes_back(tmp_path):
-    """The rule is what does it: with min_texture 0 (and no depression cut) the same frame
-    has false surface clusters."""
+def test_the_texture_rule_cuts_the_sky_reflection_that_plain_sgbm_matches(tmp_path):
+    """With plain SGBM the sky's reflection near the horizon makes false surface clusters, and
+    the rule (min_texture, the depression cut) removes some of them. The multi-row matcher
+    (its vertical-disparity field and ZNCC check) no longer matches the reflection at all on
+    this frame, rule or not (measured: 0 false clusters either way), so the shipped chain's
+    precision above does not hinge on the rule alone."""
     need_mitsuba()
     from simbench.bench.experiments.fig11_scans import run_fig11
 
     data = tomllib.loads(FIG11.read_text())
-    data["methods"] = ["exact"]
+    data["methods"], data["matcher"] = ["exact"], "sgbm"
+    ruled = run_fig11(parse_experiment(data), tmp_path / "rule")["scans"]["exact"]["surface"]
     data["surface"] = {"min_texture": 0.0, "min_depression_deg": -90.0}
-    surface = run_fig11(parse_experiment(data), tmp_path)["scans"]["exact"]["surface"]
-    assert surface["false_clusters"] >= 1 and surface["precision"] < 0.9
+    bare = run_fig11(parse_experiment(data), tmp_path / "bare")["scans"]["exact"]["surface"]
+    assert bare["false_clusters"] >= 2 and bare["precision"] < 0.5
+    assert ruled["false_clusters"] < bare["false_clusters"]
+    assert ruled["precision"] > bare["precision"] and ruled["recall"] >= bare["recall"]
