@@ -117,12 +117,15 @@ def _first_opaque(mi, built, rig: StereoRig, n_water: float):
     h1 = cast(mi, built.scene, o, d)
     water = h1.shape == built.water_shape_id
     t_dir = refract(d[water], h1.n[water], 1.0 / n_water)
-    h2 = cast(mi, built.scene, h1.p[water] + 1e-5 * t_dir, np.nan_to_num(t_dir))
+    o2, d2 = h1.p[water] + 1e-5 * t_dir, np.nan_to_num(t_dir)
+    # the refracted leg needs the hit's distance and shape only: o2 + t d2 is the point
+    # (float32 t: <= 1 um at 10 m, as Mitsuba's own float32 hit point)
+    t2, shape2 = cast_distance(mi, built.scene, o2, d2)
     p = np.where(np.isfinite(h1.t)[:, None], h1.p, np.nan)
     shape = h1.shape.copy()
-    ok2 = np.isfinite(h2.t) & (h2.shape != built.water_shape_id) & np.isfinite(t_dir).all(-1)
-    p[water] = np.where(ok2[:, None], h2.p, np.nan)
-    shape[water] = np.where(ok2, h2.shape, 0)
+    ok2 = np.isfinite(t2) & (shape2 != built.water_shape_id) & np.isfinite(t_dir).all(-1)
+    p[water] = np.where(ok2[:, None], o2 + np.where(ok2, t2, 0.0)[:, None] * d2, np.nan)
+    shape[water] = np.where(ok2, shape2, 0)
     return p, shape, water
 
 
