@@ -112,7 +112,10 @@ def _solve_one(qx, qy, qz, tx, ty, tz, ta, s, cam, fx, cx, n, level, tol):
     if not (math.isfinite(s) and s > 0):
         s = 0.1
     lo, hi = 0.0, math.inf
-    warm = math.nan
+    # the right camera's crossing starts from the left ray's own sin(phi) (the cameras are
+    # centimetres apart, so the two crossings' angles are close); a start that overshoots
+    # falls back to the cold start in _column
+    warm = math.sqrt(tx * tx + ty * ty)
     last = math.inf
     for _ in range(MAX_OUTER):
         col, warm, slope = _col(qx + s * tx, qy + s * ty, qz + s * tz,
