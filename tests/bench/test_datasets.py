@@ -428,3 +428,29 @@ def test_the_imu_level_frame_and_a_known_heave():
     m = imu_motion(rec, int(t[-1] * 1e9), window_s=2.0)
     assert m["heave_range_m"] == pytest.approx(0.02, rel=0.1)
     assert m["draft_change_m"] < 1e-6
+
+
+def test_the_motion_window_keeps_what_every_frame_of_a_long_piece_needs():
+    """A piece much longer than the window (the 10 s pieces of a real run): the truth for a
+    frame early in the piece equals ``window_truth`` over the whole trajectory (it used to drop
+    all but the piece's last 4 s, and a dataset longer than 4 s failed at its first frame)."""
+    from types import SimpleNamespace
+
+    from simbench.bench.datasets.truth import WINDOW_S, MotionWindow
+    from simbench.bench.motion.truth import window_truth
+    from simbench.scenes import Hull
+    from simbench.scenes.presets import get_preset
+
+    t = np.arange(0, 24.0, 0.001)
+    pos = np.column_stack([np.zeros_like(t), np.zeros_like(t), 0.01 * np.sin(2 * np.pi * 0.8 * t)])
+    quat = np.tile([1.0, 0.0, 0.0, 0.0], (t.size, 1))
+    window = MotionWindow(get_preset("harbor"), Hull())
+    for lo in (0, 12000):  # two 12 s pieces
+        piece = slice(lo, lo + 12000)
+        window.add(SimpleNamespace(t=t[piece], position=pos[piece], quaternion=quat[piece]))
+        for t_end in (t[lo], t[lo] + 0.5, t[lo] + 1.0 + WINDOW_S, t[lo] + 11.9):
+            want = window_truth(t, pos, quat, Hull(), t_end, WINDOW_S, band_hz=window.band_hz)
+            got = window.truth(t_end)
+            assert got.heave_range == pytest.approx(want.heave_range, abs=1e-12)
+            assert got.dynamic_draft == pytest.approx(want.dynamic_draft, abs=1e-12)
+    assert window.truth(t[12000] + 0.5).heave_range == pytest.approx(0.02, rel=0.01)

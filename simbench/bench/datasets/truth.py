@@ -63,11 +63,15 @@ class MotionWindow:
         self._q = np.empty((0, 4))
 
     def add(self, trajectory) -> None:
-        """Append a piece (its t (s), body position (m, W) and quaternion), drop the old."""
+        """Append a piece (its t (s), body position (m, W) and quaternion) and drop what no
+        frame of this piece can need: samples older than WINDOW_S before the piece starts
+        (the piece's frames ask for windows ending anywhere inside it)."""
+        if trajectory.t.size == 0:
+            return
         self._t = np.concatenate([self._t, trajectory.t])
         self._p = np.concatenate([self._p, trajectory.position])
         self._q = np.concatenate([self._q, trajectory.quaternion])
-        keep = self._t > self._t[-1] - 2.0 * WINDOW_S
+        keep = self._t > trajectory.t[0] - 1.5 * WINDOW_S
         self._t, self._p, self._q = self._t[keep], self._p[keep], self._q[keep]
 
     def truth(self, t_s: float) -> MotionTruth:
