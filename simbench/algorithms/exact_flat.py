@@ -35,6 +35,12 @@ MAX_INNER = 100
 """Newton steps of the surface crossing at most (as ``fermat._MAX_ITER``)."""
 
 _EPS = float(np.finfo(float).eps)
+QUADRATIC_INNER = 1e-9
+"""The crossing's Newton also stops after a step of at most this fraction of sin(phi) when
+the air ray is not grazing (n sin(phi) < QUADRATIC_SIN): F is smooth and convex there, so the
+error left is of order the step's square (1e-18 of sin(phi)); near grazing the curvature
+blows up and only the rounding-level test stops it."""
+QUADRATIC_SIN = 0.95
 QUADRATIC_OUTER = 1e-7
 """The search along the ray accepts a Newton (not bisection) step shorter than this (m) and
 than 1e-3 of the step before (convergence seen to be quadratic): its error is then of order
@@ -50,7 +56,10 @@ def _crossing_sin(u, big_d, hc, d, n):
         f = hc * n * u / ca + d * u / cw - big_d
         df = hc * n / ca**3 + d / cw**3
         u_new = max(u - f / df, 0.0)
-        done = abs(u - u_new) <= 4 * _EPS * u
+        step = abs(u - u_new)
+        # at rounding level; or, away from grazing incidence (n u < QUADRATIC_SIN), a step
+        # so small that Newton's quadratic convergence leaves an error of its square
+        done = step <= 4 * _EPS * u or (step <= QUADRATIC_INNER * u and n * u_new < QUADRATIC_SIN)
         u = u_new
         if done or u != u:
             break
