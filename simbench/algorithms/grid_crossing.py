@@ -4,7 +4,7 @@ one numba kernel over the points.
 For every point the same equations as ``fermat._height_field_crossing`` on a
 ``surface.GridSurface``: start at the flat-water crossing (z = 0), then Newton on the
 horizontal position of Q for a stationary path length |Q - C| + n |S - Q|, the gradient
-analytic and, unlike the NumPy path's forward differences (step STEP m), its Jacobian
+analytic and, unlike the NumPy path's forward differences (``fermat``'s step), its Jacobian
 analytic too (one evaluation per step instead of three; the same root), to |dq| <= TOL in
 both components; the height field's elevation and slopes are bilinear in the grid's cells, the
 edge values held outside (``GridSurface._cells``). NaN where Newton does not converge.
@@ -23,8 +23,6 @@ import numpy as np
 
 from . import exact_flat
 
-STEP = 1e-7
-"""Forward-difference step (m) of the Jacobian (as the NumPy path)."""
 TOL = 1e-10
 """Convergence: both components of the Newton step (m) at most this (as the NumPy path)."""
 MAX_ITER = 50

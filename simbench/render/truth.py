@@ -39,37 +39,40 @@ class Hits:
 
 def cast(mi, scene, origins: np.ndarray, dirs: np.ndarray) -> Hits:
     """Intersect rays (N, 3) in W with the scene (float32 inside Mitsuba)."""
-    import drjit as dr
-
     if mi.variant().startswith("scalar"):
         return _cast_scalar(mi, scene, origins, dirs)
-    ray = mi.Ray3f(mi.Point3f(origins.T.astype(np.float32)), mi.Vector3f(dirs.T.astype(np.float32)))
-    si = scene.ray_intersect(ray)
-    fields = (si.is_valid(), dr.reinterpret_array(mi.UInt32, si.shape), si.t, si.p, si.sh_frame.n)
-    # one kernel for all five: converting each lazily would trace the intersection five times
-    # (3-6x the cost, measured on an 848x480 frame)
-    dr.eval(*fields)
-    valid, shape, t, p, n = fields
-    valid = np.array(valid, bool)
-    return Hits(np.where(valid, np.array(t, float), np.inf), np.array(p, float).T,
-                np.array(n, float).T, np.where(valid, np.array(shape), 0))
+    si = scene.ray_intersect(_rays(mi, origins, dirs))
+    t, shape, (p, n) = _evaluated(mi, si, si.p, si.sh_frame.n)
+    return Hits(t, p.T, n.T, shape)
 
 
 def cast_distance(mi, scene, origins: np.ndarray, dirs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(distance t (m, inf = miss), Mitsuba shape id (0 = miss)) of rays (N, 3) in W: the
     preliminary intersection only (no shading frame; what an occlusion test needs, at a
     fraction of ``cast``'s cost), the same t and shape as ``cast``."""
-    import drjit as dr
-
     if mi.variant().startswith("scalar"):
         hits = _cast_scalar(mi, scene, origins, dirs)
         return hits.t, hits.shape
-    ray = mi.Ray3f(mi.Point3f(origins.T.astype(np.float32)), mi.Vector3f(dirs.T.astype(np.float32)))
-    pi = scene.ray_intersect_preliminary(ray)
-    fields = (pi.is_valid(), dr.reinterpret_array(mi.UInt32, pi.shape), pi.t)
+    t, shape, _ = _evaluated(mi, scene.ray_intersect_preliminary(_rays(mi, origins, dirs)))
+    return t, shape
+
+
+def _rays(mi, origins: np.ndarray, dirs: np.ndarray):
+    """Mitsuba rays (float32) from origins and directions (N, 3) in W."""
+    return mi.Ray3f(mi.Point3f(origins.T.astype(np.float32)), mi.Vector3f(dirs.T.astype(np.float32)))
+
+
+def _evaluated(mi, hit, *extra):
+    """(t (m, inf = miss), shape id (0 = miss), [each of ``extra`` as a float array]) of an
+    intersection, all evaluated in one Dr.Jit kernel: converting each lazily would trace the
+    intersection once per output (3-6x the cost, measured on an 848x480 frame)."""
+    import drjit as dr
+
+    fields = (hit.is_valid(), dr.reinterpret_array(mi.UInt32, hit.shape), hit.t, *extra)
     dr.eval(*fields)
     valid = np.array(fields[0], bool)
-    return np.where(valid, np.array(fields[2], float), np.inf), np.where(valid, np.array(fields[1]), 0)
+    return (np.where(valid, np.array(fields[2], float), np.inf), np.where(valid, np.array(fields[1]), 0),
+            [np.array(f, float) for f in fields[3:]])
 
 
 def _cast_scalar(mi, scene, origins: np.ndarray, dirs: np.ndarray) -> Hits:
