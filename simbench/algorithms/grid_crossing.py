@@ -27,6 +27,10 @@ TOL = 1e-10
 """Convergence: both components of the Newton step (m) at most this (as the NumPy path)."""
 MAX_ITER = 50
 """Newton steps at most (``fermat._MAX_ITER // 2``)."""
+QUADRATIC = 1e-12
+"""``apparent_and_crossing``'s Newton also stops once the error it leaves, estimated from
+quadratic convergence, is at most this (m) (see ``_newton``); ``grid_crossings`` goes on to
+TOL, as NumPy."""
 
 
 def _cell(x, y, grid):
@@ -124,6 +128,31 @@ def _flat_start(c, sx_, sy_, sz_, n):
     return c[0] + q * dx / big_d, c[1] + q * dy / big_d
 
 
+def _newton(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy, quadratic):
+    """2-D Newton from (qx, qy) for the crossing of the light from S = (sx_, sy_, sz_) to the
+    camera centre c: (x, y, z) of Q (W, m), NaN when it does not converge in MAX_ITER steps.
+    Stops after a step of at most TOL in both components, or (``quadratic`` > 0) after a step
+    of at most 1e-5 m whose quadratic-convergence estimate of the error left, C step^2 with
+    C = step / last^2 measured from the step before, is at most ``quadratic`` (m): where
+    convergence is only linear the estimate is large and Newton goes on. Also the Jacobian
+    (j00, j01, j10, j11) of the last step, for ``_moved_start``."""
+    last = math.inf
+    for _ in range(MAX_ITER):
+        g0, g1, j00, j01, j10, j11 = _grad_jac(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy)
+        det = j00 * j11 - j01 * j10
+        d0 = (j11 * g0 - j01 * g1) / det
+        d1 = (j00 * g1 - j10 * g0) / det
+        qx, qy = qx - d0, qy - d1
+        step = max(abs(d0), abs(d1))
+        if step <= TOL or (step <= 1e-5 and last < 1.0 and step * step * step <= quadratic * last * last):
+            i, j, u, v = _cell(qx, qy, grid)
+            return qx, qy, _lerp(z, i, j, u, v), j00, j01, j10, j11
+        if not (math.isfinite(d0) and math.isfinite(d1)):
+            break
+        last = step
+    return math.nan, math.nan, math.nan, math.nan, math.nan, math.nan, math.nan
+
+
 def _crossings(s, c, n, grid, z, gx, gy, out):
     for k in range(s.shape[0]):
         out[k, 0] = out[k, 1] = out[k, 2] = math.nan
@@ -131,18 +160,83 @@ def _crossings(s, c, n, grid, z, gx, gy, out):
         qx, qy = _start(c, sx_, sy_, sz_, n)
         if not (math.isfinite(qx) and math.isfinite(qy)):
             continue
-        for _ in range(MAX_ITER):
-            g0, g1, j00, j01, j10, j11 = _grad_jac(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy)
-            det = j00 * j11 - j01 * j10
-            d0 = (j11 * g0 - j01 * g1) / det
-            d1 = (j00 * g1 - j10 * g0) / det
-            qx, qy = qx - d0, qy - d1
-            if abs(d0) <= TOL and abs(d1) <= TOL:
-                _g0, _g1, qz = _grad(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy)
-                out[k, 0], out[k, 1], out[k, 2] = qx, qy, qz
-                break
-            if not (math.isfinite(d0) and math.isfinite(d1)):
-                break
+        q = _newton(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy, 0.0)
+        out[k, 0], out[k, 1], out[k, 2] = q[0], q[1], q[2]
+
+
+def _warm_crossing(hx, hy, c, sx_, sy_, sz_, n, grid, z, gx, gy):
+    """``_newton``'s (Q's x, y, z, the Jacobian) from the hint (hx, hy) when it is finite,
+    else (or when that fails) from the flat-water crossing; NaN when neither converges."""
+    nan = math.nan
+    q = (nan, nan, nan, nan, nan, nan, nan)
+    if math.isfinite(hx) and math.isfinite(hy):
+        q = _newton(hx, hy, c, sx_, sy_, sz_, n, grid, z, gx, gy, QUADRATIC)
+    if q[0] != q[0]:
+        fx, fy = _start(c, sx_, sy_, sz_, n)
+        if math.isfinite(fx) and math.isfinite(fy):
+            q = _newton(fx, fy, c, sx_, sy_, sz_, n, grid, z, gx, gy, QUADRATIC)
+    return q
+
+
+def _moved_start(q, c, c2, grid, gx, gy):
+    """Where the light from the same point to a camera at c2 near c crosses, to first order
+    in c2 - c, from c's crossing q (``_newton``'s result, with its Jacobian J): the gradient
+    g(Q, C) = 0 of the path length moves by dg = (dw_x + dw_z s_x, dw_y + dw_z s_y) with
+    dw = -(dC - a^ (a^ . dC)) / |a| (a = Q - C; the slopes s are Q's), so Q moves by
+    -J^-1 dg (the implicit function theorem). A Newton start (NaN when q is)."""
+    qx, qy, qz, j00, j01, j10, j11 = q
+    ax, ay, az = qx - c[0], qy - c[1], qz - c[2]
+    la = math.sqrt(ax * ax + ay * ay + az * az)
+    ax, ay, az = ax / la, ay / la, az / la
+    ex, ey, ez = c2[0] - c[0], c2[1] - c[1], c2[2] - c[2]
+    dot = ax * ex + ay * ey + az * ez
+    wx, wy, wz = -(ex - ax * dot) / la, -(ey - ay * dot) / la, -(ez - az * dot) / la
+    i, j, u, v = _cell(qx, qy, grid)
+    g0, g1 = wx + wz * _lerp(gx, i, j, u, v), wy + wz * _lerp(gy, i, j, u, v)
+    det = j00 * j11 - j01 * j10
+    return qx - (j11 * g0 - j01 * g1) / det, qy - (j00 * g1 - j10 * g0) / det
+
+
+def _pixel(px, py, pz, cam, fx, fy, cx, cy):
+    """(u, v) (px) of the W point p in the camera (cam: centre, then rotation row-major);
+    NaN at or behind the camera."""
+    ax, ay, az = px - cam[0], py - cam[1], pz - cam[2]
+    xc = ax * cam[3] + ay * cam[6] + az * cam[9]
+    yc = ax * cam[4] + ay * cam[7] + az * cam[10]
+    zc = ax * cam[5] + ay * cam[8] + az * cam[11]
+    if not zc > 0:
+        return math.nan, math.nan
+    return fx * xc / zc + cx, fy * yc / zc + cy
+
+
+def _apparent(sh, cl, cr, fx, fy, cx, cy, fb, n, grid, z, gx, gy, out):
+    """Per row of sh = (S x, y, z, hint x, y): out = (apparent point x, y, z, vertical
+    disparity, right camera's crossing x, y, z); ``refraction.apparent_point_and_crossing``."""
+    for k in range(sh.shape[0]):
+        for m in range(7):
+            out[k, m] = math.nan
+        sx_, sy_, sz_ = sh[k, 0], sh[k, 1], sh[k, 2]
+        if not (math.isfinite(sx_) and math.isfinite(sy_) and math.isfinite(sz_)):
+            continue
+        i, j, u, v = _cell(sx_, sy_, grid)
+        if sz_ < _lerp(z, i, j, u, v):
+            ql = _warm_crossing(sh[k, 3], sh[k, 4], cl, sx_, sy_, sz_, n, grid, z, gx, gy)
+            hx, hy = _moved_start(ql, cl, cr, grid, gx, gy)
+            qr = _warm_crossing(hx, hy, cr, sx_, sy_, sz_, n, grid, z, gx, gy)
+            lx, ly, lz, rx, ry, rz = ql[0], ql[1], ql[2], qr[0], qr[1], qr[2]
+        else:
+            lx, ly, lz, rx, ry, rz = sx_, sy_, sz_, sx_, sy_, sz_
+        out[k, 4], out[k, 5], out[k, 6] = rx, ry, rz
+        ul, vl = _pixel(lx, ly, lz, cl, fx, fy, cx, cy)
+        ur, vr = _pixel(rx, ry, rz, cr, fx, fy, cx, cy)
+        disparity = ul - ur
+        if not disparity > 0:
+            continue
+        zc = fb / disparity
+        xc, yc = (ul - cx) / fx * zc, (vl - cy) / fy * zc
+        for m in range(3):
+            out[k, m] = cl[3 + 3 * m] * xc + cl[4 + 3 * m] * yc + cl[5 + 3 * m] * zc + cl[m]
+        out[k, 3] = vl - vr
 
 
 if exact_flat.AVAILABLE:
@@ -156,9 +250,14 @@ if exact_flat.AVAILABLE:
     _d_lerp = numba.njit(_d_lerp, **_jit)
     _grad_jac = numba.njit(_gradient_jacobian, **_jit)
     _start = numba.njit(_flat_start, **_jit)
+    _newton = numba.njit(_newton, **_jit)
     _kernel = numba.njit(_crossings, nogil=True, **_jit)
+    _warm_crossing = numba.njit(_warm_crossing, **_jit)
+    _moved_start = numba.njit(_moved_start, **_jit)
+    _pixel = numba.njit(_pixel, **_jit)
+    _apparent_kernel = numba.njit(_apparent, nogil=True, **_jit)
 else:  # pragma: no cover - depends on the install
-    _kernel = None
+    _kernel = _apparent_kernel = None
 
 
 def grid_crossings(camera_center: np.ndarray, points_w: np.ndarray, n_water: float,
@@ -168,13 +267,9 @@ def grid_crossings(camera_center: np.ndarray, points_w: np.ndarray, n_water: flo
     NaN where Newton did not converge."""
     s = np.asarray(points_w, float)
     flat = np.ascontiguousarray(s.reshape(-1, 3))
-    grid = np.array([surface.x0, surface.y0, surface.dx, surface.dy, surface.z.shape[0],
-                     surface.z.shape[1]], float)
     out = np.empty_like(flat)
     exact_flat.run_chunked(_kernel, flat, (np.ascontiguousarray(camera_center, float),
-                                           float(n_water), grid, np.ascontiguousarray(surface.z),
-                                           np.ascontiguousarray(surface.sx),
-                                           np.ascontiguousarray(surface.sy)), out)
+                                           float(n_water), _grid(surface)) + _fields(surface), out)
     # Far from the root Newton's iterates are sensitive to the last bit: on about 1 in 100,000
     # points (measured on random seas) the compiled arithmetic wanders off where NumPy's
     # converges. Those few get the NumPy path, so the kernel never loses a crossing.
@@ -184,3 +279,44 @@ def grid_crossings(camera_center: np.ndarray, points_w: np.ndarray, n_water: flo
 
         out[lost] = numpy_height_field_crossing(camera_center, flat[lost], float(n_water), surface)
     return out.reshape(s.shape)
+
+
+def _grid(surface) -> np.ndarray:
+    """The kernels' grid description (x0, y0, dx, dy, n_y, n_x) of a GridSurface."""
+    return np.array([surface.x0, surface.y0, surface.dx, surface.dy, surface.z.shape[0],
+                     surface.z.shape[1]], float)
+
+
+def _fields(surface) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The GridSurface's elevation and slopes, contiguous, as the kernels take them."""
+    return tuple(np.ascontiguousarray(a, float) for a in (surface.z, surface.sx, surface.sy))
+
+
+def apparent_and_crossing(points_w: np.ndarray, rig, n_water: float, surface,
+                          left_hint: np.ndarray | None = None):
+    """``refraction.apparent_point_and_crossing`` on a GridSurface as one compiled pass:
+    (apparent points (..., 3) W (m), vertical disparity (...) px, the right camera's crossing
+    (..., 3) W (m)) of the true points (..., 3) in W.
+
+    The same Fermat crossings as ``grid_crossings``, found from warm starts: the left path's
+    Newton starts at ``left_hint`` (..., 2), a horizontal position near its crossing (e.g.
+    where the pixel's ray met the rendered water mesh; NaN or None: the flat-water crossing),
+    the right path's at the left crossing moved to first order in the baseline
+    (``_moved_start``); a start that does not converge is retried from the flat-water crossing. Where a
+    wavy surface has several stationary paths, the one nearest the start is found; a point
+    whose crossing neither start finds gets NaN. Each Newton stops as ``_newton`` with
+    QUADRATIC (an error estimated at <= 1e-12 m; tests hold them within 1e-9 m of
+    ``grid_crossings``')."""
+    s = np.asarray(points_w, float)
+    flat = s.reshape(-1, 3)
+    sh = np.empty((flat.shape[0], 5))
+    sh[:, :3] = flat
+    sh[:, 3:] = np.nan if left_hint is None else np.asarray(left_hint, float).reshape(-1, 2)
+    lc, rc = rig.left, rig.right
+    out = np.empty((flat.shape[0], 7))
+    exact_flat.run_chunked(_apparent_kernel, sh, (
+        exact_flat._camera_array(lc), exact_flat._camera_array(rc), float(lc.fx), float(lc.fy),
+        float(lc.cx), float(lc.cy), float(rig.focal_baseline), float(n_water), _grid(surface))
+        + _fields(surface), out)
+    shape = s.shape[:-1]
+    return out[:, :3].reshape(s.shape), out[:, 3].reshape(shape), out[:, 4:].reshape(s.shape)

@@ -17,7 +17,7 @@ import numpy as np
 from . import N_WATER, exact_flat
 from .camera import StereoRig, to_paper_frame
 from .fermat import surface_crossing
-from .surface import FlatSurface, WaterSurface, intersect_ray, normals, refract
+from .surface import FlatSurface, GridSurface, WaterSurface, intersect_ray, normals, refract
 
 PAPER_N_WATER = 1.33
 """The index the paper uses in Eq. 3 (gamma = 1.33)."""
@@ -104,13 +104,23 @@ def apparent_point(true_points_w, rig: StereoRig, n_water: float = N_WATER,
 
 
 def apparent_point_and_crossing(true_points_w, rig: StereoRig, n_water: float = N_WATER,
-                                surface: WaterSurface | None = None):
+                                surface: WaterSurface | None = None, left_hint=None):
     """``apparent_point``'s (apparent points, vertical disparity) and, (..., 3) in W (m), the
     point the right camera looks at for each: where its light path crosses the surface (the
     true point itself above water; NaN where no crossing was found). For callers that trace
-    the right camera's path further (the renderer's occlusion test)."""
+    the right camera's path further (the renderer's occlusion test).
+
+    On a GridSurface with numba installed this is ``grid_crossing.apparent_and_crossing``,
+    one compiled pass whose left crossings start from ``left_hint`` (..., 2), horizontal
+    positions near them in W (m) (e.g. where each pixel's ray met the rendered water; NaN:
+    no hint): where a wavy surface has several stationary paths it finds the one nearest
+    the hint. Elsewhere the hint is not used."""
     _check_h_n(rig.height, n_water)
     s = np.asarray(true_points_w, float)
+    if isinstance(surface, GridSurface) and exact_flat.AVAILABLE:
+        from .grid_crossing import apparent_and_crossing
+
+        return apparent_and_crossing(s, rig, n_water, surface, left_hint)
     under = _underwater(s, surface)
     ul, vl, _ = _seen_at(rig.left, s, under, n_water, surface)
     ur, vr, q_right = _seen_at(rig.right, s, under, n_water, surface)

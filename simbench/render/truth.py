@@ -113,6 +113,17 @@ class PixelTruth:
 
 
 def _first_opaque(mi, built, rig: StereoRig, n_water: float):
+    """(first opaque point (N, 3) W (m), NaN where none; its Mitsuba shape id (0 = none);
+    the pixel's ray met the water first (N,); where it met the water (N, 2) x, y in W (m),
+    NaN where it did not) for every left pixel, row-major: the ray cast in Dr.Jit on the JIT
+    variants (``_first_opaque_jit``), ``_first_opaque_numpy`` under scalar_rgb."""
+    if mi.variant().startswith("scalar"):
+        return _first_opaque_numpy(mi, built, rig, n_water)
+    return _first_opaque_jit(mi, built, rig, n_water)
+
+
+def _first_opaque_numpy(mi, built, rig: StereoRig, n_water: float):
+    """``_first_opaque`` by ``cast`` and NumPy (any variant; float64 between the casts)."""
     cam = rig.left
     u, v = np.meshgrid(np.arange(cam.width, dtype=float), np.arange(cam.height, dtype=float))
     d = cam.ray_directions(u, v).reshape(-1, 3)
@@ -129,7 +140,59 @@ def _first_opaque(mi, built, rig: StereoRig, n_water: float):
     ok2 = np.isfinite(t2) & (shape2 != built.water_shape_id) & np.isfinite(t_dir).all(-1)
     p[water] = np.where(ok2[:, None], o2 + np.where(ok2, t2, 0.0)[:, None] * d2, np.nan)
     shape[water] = np.where(ok2, shape2, 0)
-    return p, shape, water
+    hint = np.where(water[:, None], h1.p[:, :2], np.nan)
+    return p, shape, water, hint
+
+
+def _opaque3(mi, a):
+    """A Dr.Jit Point3f of the 3-vector ``a`` kept out of the kernel's code (a per-frame camera
+    pose as a literal would compile a new kernel every frame)."""
+    import drjit as dr
+
+    return dr.opaque(mi.Point3f, [float(x) for x in a])
+
+
+def _first_opaque_jit(mi, built, rig: StereoRig, n_water: float):
+    """``_first_opaque`` as Dr.Jit kernels: the pixel rays (``PinholeCamera.ray_directions``),
+    the first hit and its shading normal, Snell's refraction at water hits (as
+    ``surface.refract``), the refracted leg's preliminary hit, all in float32 (the hit points
+    are Mitsuba's float32 ones either way: <= 1 um at 10 m), evaluated at once and copied
+    out: the NumPy steps' copies and temporaries cost more than the casts (measured)."""
+    import drjit as dr
+
+    cam, water_id = rig.left, built.water_shape_id
+    idx = dr.arange(mi.UInt32, cam.width * cam.height)
+    u, v = mi.Float(idx % cam.width), mi.Float(idx // cam.width)
+    # camera-frame direction ((u - cx) / fx, (v - cy) / fy, 1), then the world-from-camera rotation
+    intr = _opaque3(mi, [cam.fx, cam.fy, 0.0]), _opaque3(mi, [cam.cx, cam.cy, 0.0])
+    xc, yc = (u - intr[1].x) / intr[0].x, (v - intr[1].y) / intr[0].y
+    rows = [_opaque3(mi, r) for r in cam.rotation]
+    d = dr.normalize(mi.Vector3f(*(r.x * xc + r.y * yc + r.z for r in rows)))
+    centre = _opaque3(mi, cam.center)
+    si = built.scene.ray_intersect(mi.Ray3f(centre, d), int(mi.RayFlags.ShadingFrame), False)
+    hit = si.is_valid()
+    sid = dr.reinterpret_array(mi.UInt32, si.shape)
+    water = hit & (sid == water_id)
+    # Snell (surface.refract): t = eta d + (eta cos_i - sqrt(k)) n, totally reflected if k < 0
+    eta = dr.opaque(mi.Float, 1.0 / n_water)
+    nrm = si.sh_frame.n
+    cos_i = -dr.dot(d, nrm)
+    kk = 1.0 - eta * eta * (1.0 - cos_i * cos_i)
+    t_dir = eta * d + (eta * cos_i - dr.safe_sqrt(kk)) * nrm
+    leg = water & (kk >= 0)
+    o2 = si.p + 1e-5 * t_dir
+    pi = built.scene.ray_intersect_preliminary(mi.Ray3f(o2, t_dir), active=leg)
+    sid2 = dr.reinterpret_array(mi.UInt32, pi.shape)
+    ok2 = leg & pi.is_valid() & (sid2 != water_id)
+    nan = dr.nan
+    p = dr.select(water, dr.select(ok2, o2 + pi.t * t_dir, nan), dr.select(hit, si.p, nan))
+    shape = dr.select(water, dr.select(ok2, sid2, 0), dr.select(hit, sid, 0))
+    fields = (p.x, p.y, p.z, shape, water, si.p.x, si.p.y)
+    dr.eval(*fields)
+    px, py, pz, shape_np, water_np, hx, hy = (np.array(f) for f in fields)
+    hint = np.where(water_np[:, None], np.column_stack([hx, hy]).astype(float), np.nan)
+    return (np.column_stack([px, py, pz]).astype(float), shape_np.astype(np.int64), water_np,
+            hint)
 
 
 def _occluded(mi, built, start: np.ndarray, end: np.ndarray) -> np.ndarray:
@@ -143,13 +206,44 @@ def _occluded(mi, built, start: np.ndarray, end: np.ndarray) -> np.ndarray:
 
 def _right_sees(mi, built, rig, p, under, q):
     """True where the right camera's light path to p is free (both legs; q: where it crosses
-    the surface, p itself above water)."""
+    the surface, p itself above water): Dr.Jit on the JIT variants (``_right_sees_jit``),
+    ``_right_sees_numpy`` under scalar_rgb."""
+    if mi.variant().startswith("scalar"):
+        return _right_sees_numpy(mi, built, rig, p, under, q)
+    return _right_sees_jit(mi, built, rig, p, under, q)
+
+
+def _right_sees_numpy(mi, built, rig, p, under, q):
+    """``_right_sees`` by ``_occluded`` (``cast_distance``) and NumPy (any variant)."""
     cr = np.broadcast_to(rig.right.center, p.shape)
     q = np.where(under[:, None], q, p)
     blocked = _occluded(mi, built, cr, q - 1e-4 * (q - cr) / np.linalg.norm(q - cr, axis=-1,
                                                                            keepdims=True))
     blocked[under] |= _occluded(mi, built, q[under] + 1e-4 * (p[under] - q[under]), p[under] * 1.0)
     return ~blocked
+
+
+def _right_sees_jit(mi, built, rig, p, under, q):
+    """``_right_sees``'s two segment tests (``_occluded``) as one Dr.Jit evaluation, float32."""
+    import drjit as dr
+
+    water_id = built.water_shape_id
+    pt = mi.Point3f(np.ascontiguousarray(p.T, np.float32))
+    qt = mi.Point3f(np.ascontiguousarray(np.where(under[:, None], q, p).T, np.float32))
+    wet = mi.Bool(np.ascontiguousarray(under))
+
+    def blocked(start, end, active):
+        seg = end - start
+        length = dr.norm(seg)
+        hit = built.scene.ray_intersect_preliminary(mi.Ray3f(start, seg / length), False, active)
+        sid = dr.reinterpret_array(mi.UInt32, hit.shape)
+        return active & hit.is_valid() & (hit.t < length - 1e-4) & (sid != water_id)
+
+    cr = _opaque3(mi, rig.right.center)
+    out = (blocked(cr, qt - 1e-4 * dr.normalize(qt - cr), mi.Bool(True))
+           | blocked(qt + 1e-4 * (pt - qt), pt, wet))
+    dr.eval(out)
+    return ~np.array(out, bool)
 
 
 def _object_ids(table: dict, shape_ids: np.ndarray) -> np.ndarray:
@@ -165,23 +259,18 @@ def pixel_truth(mi, built, rig: StereoRig, n_water: float, surface=None) -> Pixe
     at the frame time (None = flat water at z = 0)."""
     cam = rig.left
     shape2 = (cam.height, cam.width)
-    p, shape, under = _first_opaque(mi, built, rig, n_water)
+    p, shape, under, hint = _first_opaque(mi, built, rig, n_water)
     have = np.isfinite(p).all(-1)
-    app = np.full(p.shape, np.nan)
-    vdisp = np.full(len(p), np.nan)
-    q_right = np.full(p.shape, np.nan)
-    app[have], vdisp[have], q_right[have] = apparent_point_and_crossing(p[have], rig, n_water,
-                                                                        surface)
-    uu, vv = (a.reshape(-1) for a in np.meshgrid(np.arange(cam.width, dtype=float),
-                                                 np.arange(cam.height, dtype=float)))
+    # rows without a point stay NaN through the forward model (no gather and scatter)
+    app, vdisp, q_right = apparent_point_and_crossing(p, rig, n_water, surface, left_hint=hint)
     ua, va, za = cam.project(app)
-    back = np.hypot(ua - uu, va - vv) <= PIXEL_TOL
-    ur = ua - rig.focal_baseline / za
-    in_right = rig.right.in_image(ur, va - vdisp)
+    back = np.hypot(ua - np.tile(np.arange(cam.width, dtype=float), cam.height),
+                    va - np.repeat(np.arange(cam.height, dtype=float), cam.width)) <= PIXEL_TOL
+    with np.errstate(divide="ignore", invalid="ignore"):
+        in_right = rig.right.in_image(ua - rig.focal_baseline / za, va - vdisp)
     valid = have & back & in_right & np.isfinite(za)
-    sees = np.zeros(len(p), bool)
-    sees[valid] = _right_sees(mi, built, rig, p[valid], under[valid], q_right[valid])
-    valid &= sees
+    sel = np.flatnonzero(valid)
+    valid[sel] = _right_sees(mi, built, rig, p[sel], under[sel], q_right[sel])
     obj = _object_ids(built.shape_obj_ids, shape)
     return PixelTruth(
         true_points=p.reshape(shape2 + (3,)),
