@@ -53,7 +53,7 @@ def run(quick: bool = False) -> list[dict]:
     for k in range(repeats):
         t = 1.0 + 0.1 * k
         times = {}
-        times["water_mesh"], parts = _timed(lambda: scene_parts(layout, wave, t))
+        times["water_mesh"], parts = _timed(lambda: scene_parts(layout, wave, t, view=rig))
         times["scene_build"], built = _timed(
             lambda: build_scene(mi, parts, rig, integrator_dict(parts), 4, 0))
         times["split_image"], _ = _timed(lambda: render_linear(mi, built, 0, 4, 0))

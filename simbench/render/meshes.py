@@ -293,11 +293,20 @@ def _grid_faces(nx: int, ny: int) -> np.ndarray:
     return np.vstack([np.column_stack([v00, v10, v11]), np.column_stack([v00, v11, v01])])
 
 
-def _height_field(xs, ys, z, normals, tile_m: float) -> MeshArrays:
+def _height_field(xs, ys, z, normals, tile_m: float, cells: np.ndarray | None = None) -> MeshArrays:
+    """The grid (ys.size, xs.size) as a mesh; with ``cells`` (ny - 1, nx - 1) bool, only the
+    cells marked, and only the vertices they use (in grid order)."""
     xm, ym = np.meshgrid(xs, ys)
     verts = np.column_stack([xm.reshape(-1), ym.reshape(-1), np.reshape(z, -1)])
-    uv = verts[:, :2] / tile_m
-    return MeshArrays(verts, _grid_faces(xs.size, ys.size), normals.reshape(-1, 3), uv)
+    faces = _grid_faces(xs.size, ys.size)
+    normals = np.reshape(normals, (-1, 3))
+    if cells is not None:
+        faces = faces[np.tile(np.asarray(cells, bool).reshape(-1), 2)]
+        used = np.zeros(len(verts), bool)
+        used[faces] = True
+        index = np.cumsum(used) - 1
+        faces, verts, normals = index[faces], verts[used], normals[used]
+    return MeshArrays(verts, faces, normals, verts[:, :2] / tile_m)
 
 
 def seabed_mesh(layout: Layout, spacing: float = 0.05,
@@ -346,17 +355,55 @@ def water_spacing(field, extent, max_vertices: int = 1_000_000,
     return WaterSpacing(spacing, rule, capped)
 
 
+KEEP_BLOCK = 16
+"""Cells per side of the blocks ``water_mesh`` asks its ``keep`` about."""
+KEEP_WORTH = 0.75
+"""``water_mesh`` crops only when ``keep`` keeps at most this share of the blocks: leaving out
+cells costs a re-indexing of the mesh (about 40 ms for 240k vertices) that a BVH a few per
+cent smaller does not pay back (measured on the harbor frame: 94 % kept, 0.05 -> 0.11 s)."""
+
+
+def _kept_cells(xs, ys, keep) -> np.ndarray | None:
+    """(ny - 1, nx - 1) bool of the cells in blocks that ``keep`` keeps; None (all cells) when
+    it keeps none of them or more than KEEP_WORTH of them."""
+    nx, ny = xs.size - 1, ys.size - 1
+    bx, by = np.arange(0, nx, KEEP_BLOCK), np.arange(0, ny, KEEP_BLOCK)
+    # block centres and the radius that reaches every corner of the block's cells
+    x_lo, x_hi = xs[bx], xs[np.minimum(bx + KEEP_BLOCK, nx)]
+    y_lo, y_hi = ys[by], ys[np.minimum(by + KEEP_BLOCK, ny)]
+    radius = 0.5 * math.hypot(float(np.max(x_hi - x_lo)), float(np.max(y_hi - y_lo)))
+    xm, ym = np.meshgrid(0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi))
+    blocks = np.asarray(keep(xm, ym, radius), bool)
+    if blocks.mean() > KEEP_WORTH or not blocks.any():
+        return None
+    cells = np.repeat(np.repeat(blocks, KEEP_BLOCK, axis=0), KEEP_BLOCK, axis=1)
+    return cells[:ny, :nx]
+
+
 def water_mesh(field, t: float, extent, spacing: float,
                texture_scale: float = DEFAULT_TEXTURE_SCALE_M,
-               texture_px: int = TEXTURE_PX) -> MeshArrays:
+               texture_px: int = TEXTURE_PX, keep=None) -> MeshArrays:
     """Water surface at time t (s) over extent (m, W): a regular grid (spacing <= `spacing`
     m) at z = eta from field.grid, with the field's analytic unit normals (up, +z); flat
-    z = 0 with normals +z when field is None. Faces are CCW from above (face normals up)."""
+    z = 0 with normals +z when field is None. Faces are CCW from above (face normals up).
+
+    keep: None (the whole extent), or a function keep(x, y, r) of points (x, y) (m, W) and a
+    radius r (m), True where the disc of radius r about (x, y) reaches the water wanted
+    (``footprint.visible_water``: what the cameras can see); it is asked about blocks of
+    KEEP_BLOCK x KEEP_BLOCK cells, and only the cells of blocks it keeps are meshed (the grid's
+    nodes stay where they are; the whole extent when it keeps none, or most: KEEP_WORTH)."""
     xs, ys = _grid(extent, spacing)
+    cells = None
+    if keep is not None:
+        cells = _kept_cells(xs, ys, keep)
+        if cells is not None:  # only the nodes of the kept cells' bounding box are evaluated
+            rows, cols = np.flatnonzero(cells.any(1)), np.flatnonzero(cells.any(0))
+            cells = cells[rows[0]:rows[-1] + 1, cols[0]:cols[-1] + 1]
+            xs, ys = xs[cols[0]:cols[-1] + 2], ys[rows[0]:rows[-1] + 2]
     if field is None:
         z = np.zeros((ys.size, xs.size))
         normals = np.broadcast_to([0.0, 0.0, 1.0], z.shape + (3,))
     else:
         grid = field.grid(xs, ys, t)
         z, normals = grid.z, grid.normals
-    return _height_field(xs, ys, z, normals, _tile_m(texture_scale, texture_px))
+    return _height_field(xs, ys, z, normals, _tile_m(texture_scale, texture_px), cells)

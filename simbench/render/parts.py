@@ -8,6 +8,7 @@ import numpy as np
 
 from simbench.scenes.layout import Layout
 
+from .footprint import visible_water
 from .meshes import obstacle_mesh, seabed_mesh, water_mesh, water_spacing
 from .mitsuba_scene import SceneParts, WaterOptics
 from .sky import Sky
@@ -27,9 +28,13 @@ def _texture(seed: int, size_px: int) -> np.ndarray:
 
 def scene_parts(layout: Layout, wave=None, t: float = 0.0, sky: Sky = Sky(),
                 optics: WaterOptics = WaterOptics(), texture_px: int = 1024,
-                max_water_vertices: int = 400_000) -> SceneParts:
+                max_water_vertices: int = 400_000, view=None) -> SceneParts:
     """Meshes (W, m) and textures for ``layout`` with the water of ``wave`` at time ``t`` (s)
-    (flat water when None; mesh spacing <= shortest wavelength / 15, capped in vertices)."""
+    (flat water when None; mesh spacing <= shortest wavelength / 15, capped in vertices).
+
+    view: None (water over the whole extent), or the StereoRig that will render the frame:
+    the water mesh then covers only what its cameras can see (``footprint.visible_water``),
+    with no change to any ray's first hit."""
     obstacles = tuple((o.obj_id, obstacle_mesh(o, texture_px=texture_px),
                        _texture(o.texture_seed, texture_px), o.albedo) for o in layout.obstacles)
     seabed = (seabed_mesh(layout, texture_px=texture_px),
@@ -38,7 +43,8 @@ def scene_parts(layout: Layout, wave=None, t: float = 0.0, sky: Sky = Sky(),
         spacing = FLAT_WATER_SPACING_M
     else:
         spacing = water_spacing(wave, layout.extent, max_vertices=max_water_vertices).spacing
-    water = water_mesh(wave, t, layout.extent, spacing, texture_px=texture_px)
+    keep = None if view is None else visible_water(view, layout, wave)
+    water = water_mesh(wave, t, layout.extent, spacing, texture_px=texture_px, keep=keep)
     return SceneParts(obstacles, seabed, water, sky, optics)
 
 

@@ -41,7 +41,8 @@ def render_frame(layout: Layout, rig: StereoRig, wave: WaveField | None, t_s: fl
     """The stereo pair and truth of ``layout`` seen by ``rig`` (pose in W) at time t_s (s),
     through the sea ``wave`` (None: calm); the truth's apparent depths use the same sea."""
     surface = None if wave is None else truth_surface(wave, t_s, layout.extent, TRUTH_GRID_M)
-    return render_stereo(scene_parts(layout, wave, t_s), rig, spp, seed=seed, surface=surface)
+    return render_stereo(scene_parts(layout, wave, t_s, view=rig), rig, spp, seed=seed,
+                         surface=surface)
 
 
 def top_masks(truth, layout: Layout) -> dict[int, np.ndarray]:
