@@ -43,14 +43,17 @@ blows up and only the rounding-level test stops it."""
 QUADRATIC_SIN = 0.95
 QUADRATIC_OUTER = 1e-7
 """The search along the ray accepts a Newton (not bisection) step shorter than this (m) and
-than 1e-3 of the step before (convergence seen to be quadratic): its error is then of order
-(f'' / 2 f') ds^2 ~ 1e-14 m, far inside ``tol``; otherwise it goes on to |ds| <= tol."""
+than 1e-3 of the step before, or whose error estimated from quadratic convergence
+(step^3 / last^2) is at most ``tol``: its error is then of order (f'' / 2 f') ds^2
+~ 1e-14 m, far inside ``tol``; otherwise it goes on to |ds| <= tol. Each step's crossing
+starts from the one before carried to first order along the ray (d sin(phi) / ds)."""
 
 
 def _crossing_sin(u, big_d, hc, d, n):
     """Newton on F(u) = hc tan(theta) + d tan(phi) - D, u = sin(phi), from ``u``: from the
     cold start (F >= 0) it descends monotonically; from a warm start left of the root the
     first step lands right of it (F is convex), then descends."""
+    last = math.inf
     for _ in range(MAX_INNER):
         ca, cw = math.sqrt(1.0 - (n * u) ** 2), math.sqrt(1.0 - u * u)
         f = hc * n * u / ca + d * u / cw - big_d
@@ -58,12 +61,21 @@ def _crossing_sin(u, big_d, hc, d, n):
         u_new = max(u - f / df, 0.0)
         step = abs(u - u_new)
         # at rounding level; or, away from grazing incidence (n u < QUADRATIC_SIN), a step
-        # so small that Newton's quadratic convergence leaves an error of its square
-        done = step <= 4 * _EPS * u or (step <= QUADRATIC_INNER * u and n * u_new < QUADRATIC_SIN)
+        # so small that Newton's quadratic convergence leaves an error of its square, or
+        # whose error estimated from that convergence (step^3 / last^2) is at rounding level
+        done = step <= 4 * _EPS * u or (n * u_new < QUADRATIC_SIN and (
+            step <= QUADRATIC_INNER * u or (last < 1.0 and step * step * step <= 4 * _EPS * u * last * last)))
+        last = step
         u = u_new
         if done or u != u:
             break
     return u
+
+
+def _cold_sin(big_d, hc, d, n):
+    """The cold start of ``fermat.flat_crossing_distance``: a sin(phi) where F >= 0."""
+    return min(big_d / (n * math.hypot(hc, big_d)), big_d / math.hypot(d, big_d),
+               big_d / (hc * n + d))
 
 
 def _column(sx, sy, sz, tx, ty, tz, cam, fx, cx, n, level, warm):
@@ -72,7 +84,8 @@ def _column(sx, sy, sz, tx, ty, tz, cam, fx, cx, n, level, warm):
     the crossing's sin(phi)). ``warm``: sin(phi) of a nearby point's crossing (the previous
     step along the same ray), or NaN for the cold start of ``fermat.flat_crossing_distance``;
     also d(column)/ds (px / m) as S moves along the unit direction t, by implicit
-    differentiation of Snell's crossing (NaN where it is undefined)."""
+    differentiation of Snell's crossing (NaN where it is undefined), and d sin(phi) / ds
+    (per m) from the same differentiation: the next step's warm start."""
     hc = cam[2] - level
     d = level - sz
     dx, dy = sx - cam[0], sy - cam[1]
@@ -81,13 +94,15 @@ def _column(sx, sy, sz, tx, ty, tz, cam, fx, cx, n, level, warm):
         ex, ey = dx / big_d, dy / big_d
     else:
         ex, ey = 0.0, 0.0
-    cold = min(big_d / (n * math.hypot(hc, big_d)), big_d / math.hypot(d, big_d),
-               big_d / (hc * n + d))
-    u = cold
-    if math.isfinite(cold) and big_d > 0 and d > 0:
-        u = _crossing_sin(warm if 0.0 < warm < min(1.0 / n, 1.0) else cold, big_d, hc, d, n)
-        if not (0.0 <= u < min(1.0 / n, 1.0)) and warm == warm:
-            u = _crossing_sin(cold, big_d, hc, d, n)  # a warm start that overshot: start cold
+    u_max = min(1.0 / n, 1.0)
+    if big_d > 0 and d > 0 and 0.0 < warm < u_max and math.isfinite(big_d + hc):
+        u = _crossing_sin(warm, big_d, hc, d, n)
+        if not (0.0 <= u < u_max):  # a warm start that overshot: start cold
+            u = _crossing_sin(_cold_sin(big_d, hc, d, n), big_d, hc, d, n)
+    else:
+        u = _cold_sin(big_d, hc, d, n)
+        if math.isfinite(u) and big_d > 0 and d > 0:
+            u = _crossing_sin(u, big_d, hc, d, n)
     if big_d > 0:
         ca, cw = math.sqrt(1.0 - (n * u) ** 2), math.sqrt(1.0 - u * u)
         q = hc * n * u / ca if hc * n / ca**3 <= d / cw**3 else big_d - d * u / cw
@@ -98,7 +113,7 @@ def _column(sx, sy, sz, tx, ty, tz, cam, fx, cx, n, level, warm):
     x = px * cam[3] + py * cam[6] + pz * cam[9]
     z = px * cam[5] + py * cam[8] + pz * cam[11]
     if not z > 0:
-        return math.nan, u, math.nan
+        return math.nan, u, math.nan, math.nan
     # slope: dD = e . t_xy, dd = -t_z per metre along t; G(u, D, d) = 0 gives du, then dq
     # (the air leg) and de = (t_xy - e dD) / D
     ca, cw = math.sqrt(1.0 - (n * u) ** 2), math.sqrt(1.0 - u * u)
@@ -112,7 +127,7 @@ def _column(sx, sy, sz, tx, ty, tz, cam, fx, cx, n, level, warm):
     dpx, dpy = dq * ex + q * dex, dq * ey + q * dey
     dx_c = dpx * cam[3] + dpy * cam[6]
     dz_c = dpx * cam[5] + dpy * cam[8]
-    return fx * x / z + cx, u, fx * (dx_c * z - x * dz_c) / (z * z)
+    return fx * x / z + cx, u, fx * (dx_c * z - x * dz_c) / (z * z), du
 
 
 def _solve_one(qx, qy, qz, tx, ty, tz, ta, s, cam, fx, cx, n, level, tol):
@@ -127,8 +142,8 @@ def _solve_one(qx, qy, qz, tx, ty, tz, ta, s, cam, fx, cx, n, level, tol):
     warm = math.sqrt(tx * tx + ty * ty)
     last = math.inf
     for _ in range(MAX_OUTER):
-        col, warm, slope = _col(qx + s * tx, qy + s * ty, qz + s * tz,
-                                tx, ty, tz, cam, fx, cx, n, level, warm)
+        col, u, slope, du = _col(qx + s * tx, qy + s * ty, qz + s * tz,
+                                 tx, ty, tz, cam, fx, cx, n, level, warm)
         f = col - ta
         la = s if f < 0 else lo
         ha = s if f > 0 else hi
@@ -137,8 +152,14 @@ def _solve_one(qx, qy, qz, tx, ty, tz, ta, s, cam, fx, cx, n, level, tol):
         if not newton:
             s_new = 2.0 * s if math.isinf(ha) else 0.5 * (la + ha)
         step = abs(s_new - s)
+        # the next crossing starts from this one carried to first order along the ray
+        # (its own Newton then needs a step or two fewer; the answer is the same)
+        warm = u + du * (s_new - s)
+        if not math.isfinite(warm):
+            warm = u
         s, lo, hi = s_new, la, ha
-        if step <= tol or (newton and step <= QUADRATIC_OUTER and step <= 1e-3 * last):
+        if step <= tol or (newton and step <= QUADRATIC_OUTER and (
+                step <= 1e-3 * last or step * step * step <= tol * last * last)):
             return s
         last = step
     return math.nan
@@ -195,6 +216,7 @@ def _rectify(a, left, lfx, lfy, lcx, lcy, right, rfx, rcx, focal_baseline, n, le
 
 if AVAILABLE:
     _crossing_sin = numba.njit(_crossing_sin, cache=True, error_model="numpy")
+    _cold_sin = numba.njit(_cold_sin, cache=True, error_model="numpy")
     _col = numba.njit(_column, cache=True, error_model="numpy", fastmath=False)
     _prange = range
     _one = numba.njit(_solve_one, cache=True, error_model="numpy", fastmath=False)

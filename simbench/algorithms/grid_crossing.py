@@ -209,17 +209,26 @@ def _pixel(px, py, pz, cam, fx, fy, cx, cy):
     return fx * xc / zc + cx, fy * yc / zc + cy
 
 
-def _apparent(sh, cl, cr, fx, fy, cx, cy, fb, n, grid, z, gx, gy, out):
+def _apparent(sh, cl, cr, fx, fy, cx, cy, fb, n, level, cls, crs, grid, z, gx, gy, out):
     """Per row of sh = (S x, y, z, hint x, y): out = (apparent point x, y, z, vertical
-    disparity, right camera's crossing x, y, z); ``refraction.apparent_point_and_crossing``."""
+    disparity, right camera's crossing x, y, z); ``refraction.apparent_point_and_crossing``.
+    level: NaN for the gridded sea (grid, z, gx, gy), else flat water at z = level, where
+    each crossing is Snell's (``_flat_start``, to rounding; cls, crs: the camera arrays with
+    their heights above that level)."""
     for k in range(sh.shape[0]):
         for m in range(7):
             out[k, m] = math.nan
         sx_, sy_, sz_ = sh[k, 0], sh[k, 1], sh[k, 2]
         if not (math.isfinite(sx_) and math.isfinite(sy_) and math.isfinite(sz_)):
             continue
-        i, j, u, v = _cell(sx_, sy_, grid)
-        if sz_ < _lerp(z, i, j, u, v):
+        if level == level:  # flat water
+            if sz_ < level:
+                lx, ly = _start(cls, sx_, sy_, sz_ - level, n)
+                rx, ry = _start(crs, sx_, sy_, sz_ - level, n)
+                lz = rz = level
+            else:
+                lx, ly, lz, rx, ry, rz = sx_, sy_, sz_, sx_, sy_, sz_
+        elif sz_ < _lerp(z, *_cell(sx_, sy_, grid)):
             ql = _warm_crossing(sh[k, 3], sh[k, 4], cl, sx_, sy_, sz_, n, grid, z, gx, gy)
             hx, hy = _moved_start(ql, cl, cr, grid, gx, gy)
             qr = _warm_crossing(hx, hy, cr, sx_, sy_, sz_, n, grid, z, gx, gy)
@@ -229,6 +238,7 @@ def _apparent(sh, cl, cr, fx, fy, cx, cy, fb, n, grid, z, gx, gy, out):
         out[k, 4], out[k, 5], out[k, 6] = rx, ry, rz
         ul, vl = _pixel(lx, ly, lz, cl, fx, fy, cx, cy)
         ur, vr = _pixel(rx, ry, rz, cr, fx, fy, cx, cy)
+        out[k, 3] = vl - vr
         disparity = ul - ur
         if not disparity > 0:
             continue
@@ -236,7 +246,6 @@ def _apparent(sh, cl, cr, fx, fy, cx, cy, fb, n, grid, z, gx, gy, out):
         xc, yc = (ul - cx) / fx * zc, (vl - cy) / fy * zc
         for m in range(3):
             out[k, m] = cl[3 + 3 * m] * xc + cl[4 + 3 * m] * yc + cl[5 + 3 * m] * zc + cl[m]
-        out[k, 3] = vl - vr
 
 
 if exact_flat.AVAILABLE:
@@ -292,9 +301,21 @@ def _fields(surface) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return tuple(np.ascontiguousarray(a, float) for a in (surface.z, surface.sx, surface.sy))
 
 
+class _Flat:
+    """A stand-in 2 x 2 grid for the kernel's unused gridded-sea arguments on flat water."""
+
+    x0 = y0 = 0.0
+    dx = dy = 1.0
+    z = sx = sy = np.zeros((2, 2))
+
+
+_FLAT_GRID = _Flat()
+
+
 def apparent_and_crossing(points_w: np.ndarray, rig, n_water: float, surface,
                           left_hint: np.ndarray | None = None):
-    """``refraction.apparent_point_and_crossing`` on a GridSurface as one compiled pass:
+    """``refraction.apparent_point_and_crossing`` on a GridSurface, or on flat water (None or
+    a FlatSurface: Snell's crossings, to rounding, the hint unused), as one compiled pass:
     (apparent points (..., 3) W (m), vertical disparity (...) px, the right camera's crossing
     (..., 3) W (m)) of the true points (..., 3) in W.
 
@@ -307,16 +328,25 @@ def apparent_and_crossing(points_w: np.ndarray, rig, n_water: float, surface,
     whose crossing neither start finds gets NaN. Each Newton stops as ``_newton`` with
     QUADRATIC (an error estimated at <= 1e-12 m; tests hold them within 1e-9 m of
     ``grid_crossings``')."""
+    from .surface import FlatSurface
+
     s = np.asarray(points_w, float)
     flat = s.reshape(-1, 3)
+    level = np.nan
+    if surface is None or isinstance(surface, FlatSurface):
+        level = 0.0 if surface is None else float(surface.level)
+        surface = _FLAT_GRID
     sh = np.empty((flat.shape[0], 5))
     sh[:, :3] = flat
     sh[:, 3:] = np.nan if left_hint is None else np.asarray(left_hint, float).reshape(-1, 2)
     lc, rc = rig.left, rig.right
+    cams = [exact_flat._camera_array(c) for c in (lc, rc)]
+    shifted = [c - np.array([0.0, 0.0, 0.0 if level != level else level] + [0.0] * 9)
+               for c in cams]
     out = np.empty((flat.shape[0], 7))
     exact_flat.run_chunked(_apparent_kernel, sh, (
-        exact_flat._camera_array(lc), exact_flat._camera_array(rc), float(lc.fx), float(lc.fy),
-        float(lc.cx), float(lc.cy), float(rig.focal_baseline), float(n_water), _grid(surface))
-        + _fields(surface), out)
+        cams[0], cams[1], float(lc.fx), float(lc.fy), float(lc.cx), float(lc.cy),
+        float(rig.focal_baseline), float(n_water), level, shifted[0], shifted[1],
+        _grid(surface)) + _fields(surface), out)
     shape = s.shape[:-1]
     return out[:, :3].reshape(s.shape), out[:, 3].reshape(shape), out[:, 4:].reshape(s.shape)

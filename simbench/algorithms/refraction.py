@@ -110,14 +110,15 @@ def apparent_point_and_crossing(true_points_w, rig: StereoRig, n_water: float = 
     true point itself above water; NaN where no crossing was found). For callers that trace
     the right camera's path further (the renderer's occlusion test).
 
-    On a GridSurface with numba installed this is ``grid_crossing.apparent_and_crossing``,
-    one compiled pass whose left crossings start from ``left_hint`` (..., 2), horizontal
-    positions near them in W (m) (e.g. where each pixel's ray met the rendered water; NaN:
-    no hint): where a wavy surface has several stationary paths it finds the one nearest
-    the hint. Elsewhere the hint is not used."""
+    On flat water or a GridSurface with numba installed this is
+    ``grid_crossing.apparent_and_crossing``, one compiled pass; on a GridSurface its left
+    crossings start from ``left_hint`` (..., 2), horizontal positions near them in W (m)
+    (e.g. where each pixel's ray met the rendered water; NaN: no hint): where a wavy surface
+    has several stationary paths it finds the one nearest the hint. Elsewhere the hint is
+    not used."""
     _check_h_n(rig.height, n_water)
     s = np.asarray(true_points_w, float)
-    if isinstance(surface, GridSurface) and exact_flat.AVAILABLE:
+    if exact_flat.AVAILABLE and (surface is None or isinstance(surface, (FlatSurface, GridSurface))):
         from .grid_crossing import apparent_and_crossing
 
         return apparent_and_crossing(s, rig, n_water, surface, left_hint)
