@@ -35,10 +35,10 @@ TOL, as NumPy."""
 
 def _cell(x, y, grid):
     """(row i, column j, fractions u along y, v along x) of (x, y) in the grid:
-    grid = (x0, y0, dx, dy, ny, nx)."""
-    x0, y0, dx, dy, ny, nx = grid[0], grid[1], grid[2], grid[3], grid[4], grid[5]
-    fx = min(max((x - x0) / dx, 0.0), nx - 1.000001)
-    fy = min(max((y - y0) / dy, 0.0), ny - 1.000001)
+    grid = (x0, y0, dx, dy, ny, nx, 1 / dx, 1 / dy)."""
+    x0, y0, ny, nx = grid[0], grid[1], grid[4], grid[5]
+    fx = min(max((x - x0) * grid[6], 0.0), nx - 1.000001)
+    fy = min(max((y - y0) * grid[7], 0.0), ny - 1.000001)
     if fx != fx:
         fx = 0.0
     if fy != fy:
@@ -67,8 +67,8 @@ def _gradient(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy):
 
 def _d_lerp(a, i, j, u, v, grid):
     """(d/dx, d/dy) (per m) of the bilinear interpolant of ``a`` in cell (i, j) at (u, v)."""
-    ddx = ((1 - u) * (a[i, j + 1] - a[i, j]) + u * (a[i + 1, j + 1] - a[i + 1, j])) / grid[2]
-    ddy = ((1 - v) * (a[i + 1, j] - a[i, j]) + v * (a[i + 1, j + 1] - a[i, j + 1])) / grid[3]
+    ddx = ((1 - u) * (a[i, j + 1] - a[i, j]) + u * (a[i + 1, j + 1] - a[i + 1, j])) * grid[6]
+    ddy = ((1 - v) * (a[i + 1, j] - a[i, j]) + v * (a[i + 1, j + 1] - a[i, j + 1])) * grid[7]
     return ddx, ddy
 
 
@@ -84,28 +84,29 @@ def _gradient_jacobian(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy):
     zx, zy = _d_lerp(z, i, j, u, v, grid)
     sxx, sxy = _d_lerp(gx, i, j, u, v, grid)
     syx, syy = _d_lerp(gy, i, j, u, v, grid)
-    fx = (qx - grid[0]) / grid[2]
-    fy = (qy - grid[1]) / grid[3]
+    fx = (qx - grid[0]) * grid[6]
+    fy = (qy - grid[1]) * grid[7]
     if not (0.0 <= fx <= grid[5] - 1.000001):
         zx = sxx = syx = 0.0
     if not (0.0 <= fy <= grid[4] - 1.000001):
         zy = sxy = syy = 0.0
     ax, ay, az = qx - c[0], qy - c[1], qz - c[2]
     bx, by, bz = sx_ - qx, sy_ - qy, sz_ - qz
-    la = math.sqrt(ax * ax + ay * ay + az * az)
-    lb = math.sqrt(bx * bx + by * by + bz * bz)
-    ax, ay, az, bx, by, bz = ax / la, ay / la, az / la, bx / lb, by / lb, bz / lb
+    ia = 1.0 / math.sqrt(ax * ax + ay * ay + az * az)  # 1 / |a|, 1 / |b|
+    ib = 1.0 / math.sqrt(bx * bx + by * by + bz * bz)
+    ax, ay, az, bx, by, bz = ax * ia, ay * ia, az * ia, bx * ib, by * ib, bz * ib
+    nb = n * ib
     wx, wy, wz = ax - n * bx, ay - n * by, az - n * bz
     g0, g1 = wx + wz * slx, wy + wz * sly
     # column j = 0 (m = (1, 0, zx)) and j = 1 (m = (0, 1, zy))
     pa, pb = ax + az * zx, bx + bz * zx
-    dwx0 = (1.0 - ax * pa) / la + n * (1.0 - bx * pb) / lb
-    dwy0 = (-ay * pa) / la + n * (-by * pb) / lb
-    dwz0 = (zx - az * pa) / la + n * (zx - bz * pb) / lb
+    dwx0 = (1.0 - ax * pa) * ia + (1.0 - bx * pb) * nb
+    dwy0 = (-ay * pa) * ia + (-by * pb) * nb
+    dwz0 = (zx - az * pa) * ia + (zx - bz * pb) * nb
     pa, pb = ay + az * zy, by + bz * zy
-    dwx1 = (-ax * pa) / la + n * (-bx * pb) / lb
-    dwy1 = (1.0 - ay * pa) / la + n * (1.0 - by * pb) / lb
-    dwz1 = (zy - az * pa) / la + n * (zy - bz * pb) / lb
+    dwx1 = (-ax * pa) * ia + (-bx * pb) * nb
+    dwy1 = (1.0 - ay * pa) * ia + (1.0 - by * pb) * nb
+    dwz1 = (zy - az * pa) * ia + (zy - bz * pb) * nb
     j00 = dwx0 + dwz0 * slx + wz * sxx
     j01 = dwx1 + dwz1 * slx + wz * sxy
     j10 = dwy0 + dwz0 * sly + wz * syx
@@ -291,9 +292,10 @@ def grid_crossings(camera_center: np.ndarray, points_w: np.ndarray, n_water: flo
 
 
 def _grid(surface) -> np.ndarray:
-    """The kernels' grid description (x0, y0, dx, dy, n_y, n_x) of a GridSurface."""
+    """The kernels' grid description (x0, y0, dx, dy, n_y, n_x, 1 / dx, 1 / dy) of a
+    GridSurface."""
     return np.array([surface.x0, surface.y0, surface.dx, surface.dy, surface.z.shape[0],
-                     surface.z.shape[1]], float)
+                     surface.z.shape[1], 1.0 / surface.dx, 1.0 / surface.dy], float)
 
 
 def _fields(surface) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
