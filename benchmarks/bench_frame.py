@@ -5,7 +5,9 @@ pitch, 848x480, 4 spp; the frame is rendered the way ``chain.frames.render_frame
 - ``water_mesh``: the scene parts for time t (water mesh from the wave field, textures);
 - ``scene_build``: Mitsuba loads the scene (meshes, textures, BVH);
 - ``pixel_truth``: per-pixel truth (ray casts + Fermat apparent depth on the 1 cm grid);
-- ``whole_frame``: ``render_frame`` (stereo pair + truth + mesh update), end to end.
+- ``whole_frame``: ``render_frame`` (stereo pair + truth + mesh update), end to end, as a
+  dataset renders it: the scene loaded once (``SceneCache``), its sea updated in place;
+- ``whole_frame_fresh``: the same with a fresh scene load per frame.
 Baseline: one split-integrator image (left camera, 4 spp) of the same built scene, measured
 in the same run. Each piece is timed at a new time t (best of REPEATS), after a warm-up frame
 that pays the JIT compile.
@@ -34,7 +36,7 @@ def _timed(fn):
 def run(quick: bool = False) -> list[dict]:
     from simbench.algorithms.camera import StereoRig
     from simbench.bench.chain.frames import jonswap_sea, render_frame
-    from simbench.render import scene_parts, split_integrator
+    from simbench.render import SceneCache, scene_parts, split_integrator
     from simbench.render.mitsuba_scene import build_scene
     from simbench.render.parts import TRUTH_GRID_M, truth_surface
     from simbench.render.stereo_render import integrator_dict, render_linear
@@ -49,6 +51,8 @@ def run(quick: bool = False) -> list[dict]:
     wave = jonswap_sea(HS_M, TP_S, 0)
     rig = StereoRig.d435i(0.085, np.radians(25), resolution=resolution)
     render_frame(layout, rig, wave, 0.5, 4, 0)  # warm-up: JIT compile
+    scenes = SceneCache()
+    render_frame(layout, rig, wave, 0.55, 4, 0, scenes=scenes)  # the run's first frame loads
     best: dict[str, float] = {}
     for k in range(repeats):
         t = 1.0 + 0.1 * k
@@ -60,7 +64,10 @@ def run(quick: bool = False) -> list[dict]:
         surface = truth_surface(wave, t, layout.extent, TRUTH_GRID_M)
         times["pixel_truth"], _ = _timed(lambda: pixel_truth(mi, built, rig, 1.333, surface))
         del built
-        times["whole_frame"], _ = _timed(lambda: render_frame(layout, rig, wave, t + 0.05, 4, k))
+        times["whole_frame"], _ = _timed(lambda: render_frame(layout, rig, wave, t + 0.05, 4, k,
+                                                              scenes=scenes))
+        times["whole_frame_fresh"], _ = _timed(lambda: render_frame(layout, rig, wave, t + 0.07,
+                                                                    4, k))
         for name, s in times.items():
             best[name] = min(best.get(name, np.inf), s)
     base = best.pop("split_image")

@@ -64,13 +64,17 @@ class SceneParts:
 
 @dataclass(frozen=True, eq=False)
 class BuiltScene:
-    """A loaded Mitsuba scene plus the map from Mitsuba shape ids to our object ids."""
+    """A loaded Mitsuba scene plus the map from Mitsuba shape ids to our object ids.
+
+    sensors: () to render the scene's own sensors (0 left, 1 right), else the (left, right)
+    sensors loaded for this frame (``scene_cache``: a kept scene seen from a new pose)."""
 
     scene: object
     shape_obj_ids: dict
     water_shape_id: int
     variant: str
     integrator: str
+    sensors: tuple = ()
 
 
 def _mesh(mi, name: str, m: MeshArrays, bsdf, interior: dict | None = None):
@@ -130,6 +134,14 @@ def _sky_bitmap(sky: Sky) -> np.ndarray:
     return sky.bitmap()
 
 
+def sensor_pose(mi, cam: PinholeCamera):
+    """The Mitsuba sensor's to_world (a ScalarTransform4f) for the camera's pose: looking
+    along its optical axis, image up = -y (OpenCV's y points down)."""
+    c, z, y = cam.center, cam.rotation[:, 2], cam.rotation[:, 1]
+    return mi.ScalarTransform4f().look_at(origin=c.tolist(), target=(c + z).tolist(),
+                                          up=(-y).tolist())
+
+
 def sensor_dict(mi, cam: PinholeCamera, spp: int, seed: int) -> dict:
     """Mitsuba perspective sensor matching a PinholeCamera (square pixels, centred principal
     point: cx = (W - 1) / 2 in our pixel-centre convention is Mitsuba's default centre)."""
@@ -138,10 +150,7 @@ def sensor_dict(mi, cam: PinholeCamera, spp: int, seed: int) -> dict:
     if abs(cam.fx - cam.fy) > 1e-9:
         raise ValueError("only square pixels (fx == fy) are supported by the renderer")
     fov = float(np.degrees(2.0 * np.arctan(cam.width / 2.0 / cam.fx)))
-    c, z, y = cam.center, cam.rotation[:, 2], cam.rotation[:, 1]
-    world = mi.ScalarTransform4f().look_at(origin=c.tolist(), target=(c + z).tolist(),
-                                           up=(-y).tolist())
-    return {"type": "perspective", "fov": fov, "fov_axis": "x", "to_world": world,
+    return {"type": "perspective", "fov": fov, "fov_axis": "x", "to_world": sensor_pose(mi, cam),
             "near_clip": 1e-3, "far_clip": 1e3,
             "sampler": {"type": "independent", "sample_count": int(spp), "seed": int(seed)},
             "film": {"type": "hdrfilm", "width": cam.width, "height": cam.height,

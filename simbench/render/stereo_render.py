@@ -67,24 +67,29 @@ def to_mono8(rgb: np.ndarray, exposure: float = 1.0, gamma: float = 2.2) -> np.n
 
 def render_linear(mi, built: BuiltScene, sensor: int, spp: int, seed: int) -> np.ndarray:
     """Linear RGB image (H, W, 3) of sensor 0 (left) or 1 (right)."""
-    img = mi.render(built.scene, sensor=sensor, spp=spp, seed=seed)
+    img = mi.render(built.scene, sensor=built.sensors[sensor] if built.sensors else sensor,
+                    spp=spp, seed=seed)
     return np.array(img, dtype=np.float64)[..., :3]
 
 
 def render_stereo(parts: SceneParts, rig: StereoRig, spp: int = 4, integrator: str = "fresnel_split",
                   seed: int = 0, surface=None, exposure: float = 1.0,
-                  variant: str | None = None) -> StereoFrame:
+                  variant: str | None = None, scenes=None) -> StereoFrame:
     """Render left and right images of ``parts`` seen by ``rig`` and the left camera's truth.
 
     surface: the water height field at the frame time for the truth's Fermat paths (None =
-    flat water); it must describe the same water as ``parts.water``.
+    flat water); it must describe the same water as ``parts.water``. scenes: a
+    ``scene_cache.SceneCache`` to load the scene from (updated in place when only the sea
+    and the pose changed since its last frame; the same frame either way), None: a fresh load.
     """
     if spp < 1:
         raise ValueError(f"spp must be >= 1, got {spp}")
     mi = mitsuba(variant)
     if integrator == "fresnel_split":
         split_integrator.register(mi)
-    built = build_scene(mi, parts, rig, integrator_dict(parts, integrator), spp, seed)
+    settings = integrator_dict(parts, integrator)
+    built = (build_scene(mi, parts, rig, settings, spp, seed) if scenes is None
+             else scenes.built(mi, parts, rig, settings, spp, seed))
     left = to_mono8(render_linear(mi, built, 0, spp, seed), exposure)
     right = to_mono8(render_linear(mi, built, 1, spp, seed + 1), exposure)
     truth = pixel_truth(mi, built, rig, parts.optics.ior, surface)

@@ -37,12 +37,13 @@ def jonswap_sea(hs_m: float, tp_s: float, seed) -> WaveField | None:
 
 
 def render_frame(layout: Layout, rig: StereoRig, wave: WaveField | None, t_s: float, spp: int,
-                 seed: int) -> StereoFrame:
+                 seed: int, scenes=None) -> StereoFrame:
     """The stereo pair and truth of ``layout`` seen by ``rig`` (pose in W) at time t_s (s),
-    through the sea ``wave`` (None: calm); the truth's apparent depths use the same sea."""
+    through the sea ``wave`` (None: calm); the truth's apparent depths use the same sea.
+    scenes: a ``render.SceneCache`` a run's frames share (None: each loads its own scene)."""
     surface = None if wave is None else truth_surface(wave, t_s, layout.extent, TRUTH_GRID_M)
     return render_stereo(scene_parts(layout, wave, t_s, view=rig), rig, spp, seed=seed,
-                         surface=surface)
+                         surface=surface, scenes=scenes)
 
 
 def top_masks(truth, layout: Layout) -> dict[int, np.ndarray]:

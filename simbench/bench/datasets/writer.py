@@ -292,6 +292,9 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
                     chunk_s=CHUNK_S)
     pieces = iter(sim)
     clock.simulation_s += time.perf_counter() - t0  # the wave field and the hull model
+    from simbench.render.scene_cache import SceneCache
+
+    scenes = SceneCache()  # one loaded scene, its sea updated in place frame by frame
     with EurocImuWriter(partial, sim.axes, kalibr=True) as writer:
         while True:
             t0 = time.perf_counter()
@@ -310,7 +313,7 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
                     tr = piece.trajectory
                     pose = (tr.cam_position[i - piece.first], tr.cam_rotation[i - piece.first])
                     ids = _render_frame(cfg, mav, layout, sim.wave_field, rig0.moved(*pose), k,
-                                        t, ns, clock)
+                                        t, ns, clock, scenes)
                 else:  # rendered by an earlier (killed) run: its id image is on disk
                     ids = _read_ids(mav, str(ns))
                 m = motion.truth(t)
@@ -343,14 +346,16 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
 
 
 def _render_frame(cfg: GenerateConfig, mav: Path, layout, wave_field, rig, k: int, t: float,
-                  ns: int, clock: GenerationTimes) -> np.ndarray:
-    """Render frame k (time t s, stamp ns) seen by ``rig``, write its files; its id image."""
+                  ns: int, clock: GenerationTimes, scenes=None) -> np.ndarray:
+    """Render frame k (time t s, stamp ns) seen by ``rig``, write its files; its id image.
+    scenes: the run's ``render.SceneCache`` (None: a fresh scene)."""
     import time
 
     from simbench.bench.chain.frames import render_frame
 
     t0 = time.perf_counter()
-    frame = render_frame(layout, rig, wave_field, t, cfg.spp, seed=cfg.seed + 2 * k)
+    frame = render_frame(layout, rig, wave_field, t, cfg.spp, seed=cfg.seed + 2 * k,
+                         scenes=scenes)
     t1 = time.perf_counter()
     _record_variant(mav.parent, frame.variant, frame.libllvm)
     _write_frame(mav, str(ns), frame)

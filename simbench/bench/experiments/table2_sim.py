@@ -19,6 +19,7 @@ from simbench.algorithms.camera import StereoRig
 from simbench.bench.chain.frames import MIN_TOP_PIXELS, jonswap_sea, render_frame, top_masks, top_medians
 from simbench.bench.chain.pipeline import Chain, process
 from simbench.bench.config import DEFAULT_METHODS
+from simbench.render.scene_cache import SceneCache
 from simbench.scenes.layout import benchmark_layout
 
 
@@ -84,8 +85,9 @@ def measure(s: Table2Setup = Table2Setup()) -> Table2Samples:
     samples = {m: np.full(shape, np.nan) for m in s.chain.methods}
     pixels = np.zeros(shape)
     variant = ""
+    scenes = SceneCache()  # the phases differ only in the sea: one scene, updated in place
     for j, t in enumerate(s.times):
-        frame = render_frame(layout, rig, wave, t, s.spp, seed=s.seed + 2 * j)
+        frame = render_frame(layout, rig, wave, t, s.spp, seed=s.seed + 2 * j, scenes=scenes)
         variant = frame.variant
         tops = {k: m for k, m in top_masks(frame.truth, layout).items() if k in ids}
         c = process(frame.left, frame.right, rig, s.chain, N_WATER, mask=np.any(list(tops.values()), axis=0))
