@@ -207,7 +207,10 @@ def _occluded(mi, built, start: np.ndarray, end: np.ndarray) -> np.ndarray:
 def _right_sees(mi, built, rig, p, under, q):
     """True where the right camera's light path to p is free (both legs; q: where it crosses
     the surface, p itself above water): Dr.Jit on the JIT variants (``_right_sees_jit``),
-    ``_right_sees_numpy`` under scalar_rgb."""
+    ``_right_sees_numpy`` under scalar_rgb. No points: an empty mask (Dr.Jit cannot mix an
+    empty array with the camera centre, and empty rays crash Mitsuba's ray casts)."""
+    if len(p) == 0:
+        return np.zeros(0, bool)
     if mi.variant().startswith("scalar"):
         return _right_sees_numpy(mi, built, rig, p, under, q)
     return _right_sees_jit(mi, built, rig, p, under, q)

@@ -52,3 +52,12 @@ def test_right_camera_occlusion_in_drjit_is_the_numpy_one(mi, small_rig, wavy):
     b = T._right_sees_jit(mi, built, small_rig, p[ok], under[ok], q[ok])
     assert 0 < (~a).sum() < 0.5 * len(a)  # some paths are blocked (the pillars, the hull)
     np.testing.assert_array_equal(b, a)
+
+
+def test_no_point_to_test_is_no_point_seen(mi, small_rig, wavy):
+    """A frame whose truth has no candidate pixel left (found by a 60 s dataset): the
+    occlusion test answers an empty mask instead of failing."""
+    _, _, built = wavy
+    none = np.zeros((0, 3))
+    out = T._right_sees(mi, built, small_rig, none, np.zeros(0, bool), none)
+    assert out.shape == (0,) and out.dtype == bool
