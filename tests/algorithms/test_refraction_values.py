@@ -87,7 +87,17 @@ def test_rectify_depth_point_at_the_camera_height_is_returned_without_warnings()
 # --- the forward model --------------------------------------------------------------------
 
 
+@pytest.fixture(params=["kernel", "numpy"])
+def forward_path(request, monkeypatch):
+    """Both implementations of the forward model: the compiled pass (``grid_crossing``) and
+    the NumPy one (what runs without numba)."""
+    if request.param == "numpy":
+        monkeypatch.setattr(exact_flat, "AVAILABLE", False)
+    return request.param
+
+
 @pytest.mark.filterwarnings("error")
+@pytest.mark.usefixtures("forward_path")
 def test_apparent_point_at_zero_disparity_is_nan_not_inf():
     """A dry point so far away that both cameras see it in the same column (disparity 0,
     a point at infinity): NaN as documented, not inf, and no division warning."""
@@ -123,6 +133,7 @@ class RisingAlongY:
         return np.zeros(shape), np.full(shape, 0.1)
 
 
+@pytest.mark.usefixtures("forward_path")
 def test_apparent_point_reads_the_surface_height_at_the_point():
     """A point is under water where it is below the surface at its own (x, y): 2 cm above
     z = 0 but 8 cm below a raised level (flat 0.1 m), or below z = 0.1 x at x = 1 m."""
@@ -172,6 +183,7 @@ def test_rectify_exact_numpy_path_inverts_the_forward_model(monkeypatch, level):
     np.testing.assert_allclose(grid.reshape(-1, 3), s[ok][:6], atol=1e-9)
 
 
+@pytest.mark.usefixtures("forward_path")
 def test_rectify_exact_leaves_dry_points_that_the_ray_passes_before_the_water():
     """Points above the water whose pixel ray meets the water beyond them are returned as
     they are, also in a batch with underwater points (each point's own distance counts)."""
@@ -295,6 +307,7 @@ def test_eq5_method_keeps_the_horizontal_position_in_p_and_replaces_the_depth():
     np.testing.assert_allclose(got[:, 2], want, rtol=1e-12)
 
 
+@pytest.mark.usefixtures("forward_path")
 def test_exact_method_is_rectify_exact_with_its_surface():
     rig = StereoRig.d435i(0.12, np.radians(25))
     s = _seen_points(rig, 0.2, step=120.0, level=0.02)
@@ -304,3 +317,31 @@ def test_exact_method_is_rectify_exact_with_its_surface():
     np.testing.assert_array_equal(got, rectify_exact(a, rig, 1.4, FlatSurface(0.02)))
     assert not np.allclose(got, rectify_exact(a, rig, 1.4))  # the surface was used
     assert not np.allclose(got, rectify_exact(a, rig, 1.333, FlatSurface(0.02)))  # and n
+
+
+def test_the_forward_model_takes_the_compiled_pass_and_its_hint():
+    """With numba, ``apparent_point_and_crossing`` on flat water, on no surface and on a
+    GridSurface is ``grid_crossing.apparent_and_crossing``, bit for bit, hint included (the
+    NumPy path gives the same numbers only to rounding)."""
+    from simbench.algorithms import grid_crossing
+    from simbench.algorithms.refraction import apparent_point_and_crossing
+    from simbench.algorithms.surface import GridSurface
+
+    if not exact_flat.AVAILABLE:
+        pytest.skip("numba not installed")
+    rig = StereoRig.d435i(0.085, np.radians(25))
+    rng = np.random.default_rng(1)
+    s = np.column_stack([rng.uniform(0.2, 3, 300), rng.uniform(-1, 1, 300), rng.uniform(-0.5, 0.05, 300)])
+    xs, ys = np.arange(-0.5, 3.5, 0.02), np.arange(-2, 2, 0.02)
+    x, y = np.meshgrid(xs, ys)
+    grid = GridSurface(xs[0], ys[0], 0.02, 0.02, 0.01 * np.sin(3 * x + y), 0.03 * np.cos(3 * x + y),
+                       0.01 * np.cos(3 * x + y))
+    hint = s[:, :2] * 0.3 + rng.normal(0, 1e-3, (300, 2))
+    for surface, h in ((None, None), (FlatSurface(0.01), None), (grid, None), (grid, hint)):
+        got = apparent_point_and_crossing(s, rig, 1.333, surface, left_hint=h)
+        want = grid_crossing.apparent_and_crossing(s, rig, 1.333, surface, h)
+        for a, b in zip(got, want):
+            np.testing.assert_array_equal(a, b)
+    cold = apparent_point_and_crossing(s, rig, 1.333, grid)
+    warm = apparent_point_and_crossing(s, rig, 1.333, grid, left_hint=hint)
+    assert not np.array_equal(cold[0], warm[0], equal_nan=True)  # the hint changes the path taken
