@@ -454,3 +454,18 @@ def test_the_motion_window_keeps_what_every_frame_of_a_long_piece_needs():
             assert got.heave_range == pytest.approx(want.heave_range, abs=1e-12)
             assert got.dynamic_draft == pytest.approx(want.dynamic_draft, abs=1e-12)
     assert window.truth(t[12000] + 0.5).heave_range == pytest.approx(0.02, rel=0.01)
+
+
+def test_a_camera_outside_the_layout_is_warned_about_once():
+    """A boat under way leaves any layout (the harbor's at ~42 s): generate says when, once."""
+    import warnings
+
+    from simbench.bench.datasets.writer import _warn_outside
+    from simbench.scenes.layout import harbor_layout
+
+    layout = harbor_layout(0)
+    assert not _warn_outside(layout, np.array([1.0, 0.0, 0.085]), 3.0)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert _warn_outside(layout, np.array([layout.extent[1] + 0.1, 0.0, 0.085]), 42.0)
+    assert len(caught) == 1 and "t = 42.0 s" in str(caught[0].message)

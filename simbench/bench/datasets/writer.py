@@ -295,6 +295,7 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
     from simbench.render.scene_cache import SceneCache
 
     scenes = SceneCache()  # one loaded scene, its sea updated in place frame by frame
+    left_layout = False
     with EurocImuWriter(partial, sim.axes, kalibr=True) as writer:
         while True:
             t0 = time.perf_counter()
@@ -312,6 +313,7 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
                 if not _frame_done(mav, str(ns)):
                     tr = piece.trajectory
                     pose = (tr.cam_position[i - piece.first], tr.cam_rotation[i - piece.first])
+                    left_layout = left_layout or _warn_outside(layout, pose[0], t)
                     ids = _render_frame(cfg, mav, layout, sim.wave_field, rig0.moved(*pose), k,
                                         t, ns, clock, scenes)
                 else:  # rendered by an earlier (killed) run: its id image is on disk
@@ -343,6 +345,21 @@ def generate(cfg: GenerateConfig, out: Path | str, progress: bool = True,
     partial.rename(out)
     clock.writing_s += time.perf_counter() - t1
     return out
+
+
+def _warn_outside(layout, camera_w: np.ndarray, t: float) -> bool:
+    """Warn (once per run: the caller stops asking) when the camera has left the layout's
+    extent, where the scene has no seabed and no obstacles (a boat under way for long enough
+    leaves any layout: the harbor's at about 42 s); True when it has."""
+    import warnings
+
+    x0, x1, y0, y1 = layout.extent
+    if x0 <= camera_w[0] <= x1 and y0 <= camera_w[1] <= y1:
+        return False
+    warnings.warn(f"the camera left the layout's extent {tuple(layout.extent)} m at t = {t:.1f} s "
+                  f"(x {camera_w[0]:.2f}, y {camera_w[1]:.2f} m): the frames from there on see no "
+                  "seabed and no obstacles; use a shorter --duration", RuntimeWarning, stacklevel=2)
+    return True
 
 
 def _render_frame(cfg: GenerateConfig, mav: Path, layout, wave_field, rig, k: int, t: float,
