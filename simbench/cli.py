@@ -423,8 +423,28 @@ def _check_variant_env() -> None:
         raise ConfigError(f"SIMBENCH_VARIANT: must be one of {', '.join(VARIANTS)}, got {name!r}")
 
 
+def _one_line_warning(message, category, filename, lineno, line=None) -> str:
+    """Warnings as the CLI prints them: one line, no source location (SIMBENCH_DEBUG keeps
+    Python's form)."""
+    return f"simbench: warning: {message}\n"
+
+
 def main(argv: list[str] | None = None) -> int:
+    """The CLI: the command's exit code (warnings one line each while it runs)."""
+    import warnings
+
     args = build_parser().parse_args(argv)
+    python_form = warnings.formatwarning
+    if not os.environ.get("SIMBENCH_DEBUG"):
+        warnings.formatwarning = _one_line_warning
+    try:
+        return _run(args)
+    finally:
+        warnings.formatwarning = python_form
+
+
+def _run(args) -> int:
+    """``args.func(args)``, its failures turned into one line and an exit code."""
     try:
         _check_variant_env()
         return args.func(args)

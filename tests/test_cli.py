@@ -164,3 +164,30 @@ def test_a_failing_generate_exits_1_with_one_line_and_keeps_its_partial(tmp_path
     assert code == 1 and len(err) == 1
     assert "generate failed: RuntimeError: renderer fell over" in err[0]
     assert not out.exists() and (tmp_path / "ds.partial").is_dir()  # resumable, never "complete"
+
+
+def test_a_warning_is_one_line(monkeypatch):
+    """While a command runs, the CLI formats a warning as one ``simbench: warning:`` line,
+    without Python's file, line and source text (SIMBENCH_DEBUG keeps Python's form); after
+    it, Python's form is back."""
+    import argparse
+    import warnings
+
+    from simbench import cli
+
+    seen = []
+
+    class Parser:
+        def parse_args(self, argv):
+            return argparse.Namespace(func=lambda args: seen.append(warnings.formatwarning(
+                "the camera left", RuntimeWarning, "/x/writer.py", 316, "code")) or 0)
+
+    monkeypatch.setattr(cli, "build_parser", Parser)
+    before = warnings.formatwarning
+    monkeypatch.delenv("SIMBENCH_DEBUG", raising=False)
+    assert cli.main([]) == 0
+    monkeypatch.setenv("SIMBENCH_DEBUG", "1")
+    assert cli.main([]) == 0
+    assert seen[0] == "simbench: warning: the camera left\n"
+    assert "writer.py:316" in seen[1]
+    assert warnings.formatwarning is before
