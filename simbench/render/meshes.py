@@ -285,6 +285,34 @@ def _grid(extent, spacing: float) -> tuple[np.ndarray, np.ndarray]:
     return np.linspace(x0, x1, max(nx, 2)), np.linspace(y0, y1, max(ny, 2))
 
 
+def graded_nodes(nodes: np.ndarray, spacing: float, centre: float, rad_per_px: float,
+                 slack: float = 0.0) -> np.ndarray:
+    """The subset of the uniform 1-D ``nodes`` (m) that a camera at ``centre`` (m, along
+    the same axis, known to within ``slack`` m) needs: consecutive nodes at most
+    max(spacing, (d - slack) * rad_per_px) apart, d the distance from ``centre`` to the
+    nearer node of the pair (a pixel's footprint at range r >= d - slack is at least
+    r * rad_per_px, so the mesh is never coarser than one pixel). The first and last nodes
+    always stay; the nodes kept are the uniform ones, so where nothing thins out (the
+    footprint below two uniform spacings) the mesh is the uniform mesh."""
+    nodes = np.asarray(nodes, float)
+    if nodes.size <= 2 or not rad_per_px > 0:
+        return nodes
+    keep = np.zeros(nodes.size, bool)
+    keep[[0, -1]] = True
+    start = int(np.clip(np.searchsorted(nodes, centre), 0, nodes.size - 1))
+    for step in (1, -1):  # outward from the centre, each side greedily
+        k = start
+        keep[k] = True
+        while 0 <= k + step < nodes.size:
+            reach = max(spacing, (abs(nodes[k] - centre) - slack) * rad_per_px) + 1e-12
+            j = k + step
+            while 0 <= j + step < nodes.size and abs(nodes[j + step] - nodes[k]) <= reach:
+                j += step
+            keep[j] = True
+            k = j
+    return nodes[keep]
+
+
 def _grid_faces(nx: int, ny: int) -> np.ndarray:
     """Two CCW-from-above triangles per cell of an (ny, nx) 'xy' meshgrid."""
     j, i = np.mgrid[0:ny - 1, 0:nx - 1]
@@ -382,7 +410,7 @@ def _kept_cells(xs, ys, keep) -> np.ndarray | None:
 
 def water_mesh(field, t: float, extent, spacing: float,
                texture_scale: float = DEFAULT_TEXTURE_SCALE_M,
-               texture_px: int = TEXTURE_PX, keep=None) -> MeshArrays:
+               texture_px: int = TEXTURE_PX, keep=None, graded=None) -> MeshArrays:
     """Water surface at time t (s) over extent (m, W): a regular grid (spacing <= `spacing`
     m) at z = eta from field.grid, with the field's analytic unit normals (up, +z); flat
     z = 0 with normals +z when field is None. Faces are CCW from above (face normals up).
@@ -391,8 +419,17 @@ def water_mesh(field, t: float, extent, spacing: float,
     radius r (m), True where the disc of radius r about (x, y) reaches the water wanted
     (``footprint.visible_water``: what the cameras can see); it is asked about blocks of
     KEEP_BLOCK x KEEP_BLOCK cells, and only the cells of blocks it keeps are meshed (the grid's
-    nodes stay where they are; the whole extent when it keeps none, or most: KEEP_WORTH)."""
+    nodes stay where they are; the whole extent when it keeps none, or most: KEEP_WORTH).
+
+    graded: None (uniform), or (centre x, centre y, rad_per_px, slack): the x and y nodes
+    thinned out with the distance from that centre (``graded_nodes``): the spacing a view
+    needs is the larger of ``spacing`` and a pixel's footprint there, and the range is at
+    least the distance along each axis, so neither axis is ever coarser than a pixel."""
     xs, ys = _grid(extent, spacing)
+    if graded is not None:
+        cx, cy, rad, slack = graded
+        xs = graded_nodes(xs, spacing, cx, rad, slack)
+        ys = graded_nodes(ys, spacing, cy, rad, slack)
     cells = None
     if keep is not None:
         cells = _kept_cells(xs, ys, keep)

@@ -34,7 +34,10 @@ def scene_parts(layout: Layout, wave=None, t: float = 0.0, sky: Sky = Sky(),
 
     view: None (water over the whole extent), or the StereoRig that will render the frame:
     the water mesh then covers only what its cameras can see (``footprint.visible_water``),
-    with no change to any ray's first hit."""
+    with no change to any ray's first hit, and thins out where a pixel's footprint is two
+    uniform spacings or more (``meshes.graded_nodes``; at 848x480 and 424x240 nowhere over
+    the harbor, at 212x120 beyond about 3 m), about a centre quantised to GRADE_QUANTUM_M so
+    that a run's frames keep one topology (``SceneCache``)."""
     obstacles = tuple((o.obj_id, obstacle_mesh(o, texture_px=texture_px),
                        _texture(o.texture_seed, texture_px), o.albedo) for o in layout.obstacles)
     seabed = (seabed_mesh(layout, texture_px=texture_px),
@@ -44,8 +47,23 @@ def scene_parts(layout: Layout, wave=None, t: float = 0.0, sky: Sky = Sky(),
     else:
         spacing = water_spacing(wave, layout.extent, max_vertices=max_water_vertices).spacing
     keep = None if view is None else visible_water(view, layout, wave)
-    water = water_mesh(wave, t, layout.extent, spacing, texture_px=texture_px, keep=keep)
+    water = water_mesh(wave, t, layout.extent, spacing, texture_px=texture_px, keep=keep,
+                       graded=None if view is None else _grading(view))
     return SceneParts(obstacles, seabed, water, sky, optics)
+
+
+GRADE_QUANTUM_M = 0.5
+"""Step (m) the water mesh's grading centre moves in: the mesh keeps its nodes while the
+cameras stay within a cell of it (their distance is counted GRADE_QUANTUM_M / 2 short)."""
+
+
+def _grading(rig) -> tuple[float, float, float, float]:
+    """``water_mesh``'s graded: the cameras' midpoint quantised, the smaller pixel angle (rad),
+    half a quantum of slack."""
+    c = 0.5 * (np.asarray(rig.left.center) + np.asarray(rig.right.center))
+    q = GRADE_QUANTUM_M
+    return (float(np.round(c[0] / q) * q), float(np.round(c[1] / q) * q),
+            1.0 / float(max(rig.left.fx, rig.left.fy)), 0.5 * q + 0.5 * float(rig.baseline))
 
 
 def truth_surface(wave, t: float, extent, spacing: float):

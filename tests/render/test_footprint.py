@@ -92,3 +92,52 @@ def test_a_frame_with_the_cropped_water_is_the_frame_with_the_whole(mi):
     np.testing.assert_array_equal(a.truth.valid, b.truth.valid)
     ok = a.truth.valid
     np.testing.assert_allclose(a.truth.apparent_depth[ok], b.truth.apparent_depth[ok], atol=1e-6)
+
+
+@settings(max_examples=60, deadline=None)
+@given(lo=st.floats(-5, 0), span=st.floats(0.5, 12), spacing=st.floats(0.005, 0.05),
+       centre=st.floats(-6, 12), fx=st.floats(20, 900), slack=st.floats(0, 0.5))
+def test_graded_nodes_are_uniform_nodes_never_coarser_than_a_pixel(lo, span, spacing, centre,
+                                                                    fx, slack):
+    from simbench.render.meshes import _grid, graded_nodes
+
+    nodes = _grid((lo, lo + span, 0.0, 1.0), spacing)[0]
+    kept = graded_nodes(nodes, spacing, centre, 1.0 / fx, slack)
+    assert np.isin(kept, nodes).all() and kept[0] == nodes[0] and kept[-1] == nodes[-1]
+    assert np.all(np.diff(kept) > 0)
+    gap = np.diff(kept)
+    near = np.minimum(np.abs(kept[:-1] - centre), np.abs(kept[1:] - centre))
+    inside = (kept[:-1] <= centre) & (centre <= kept[1:])  # the gap around the centre
+    allowed = np.maximum(spacing, (np.where(inside, 0.0, near) - slack) / fx)
+    assert np.all(gap <= allowed + 1e-9)
+    step = np.diff(nodes).max()
+    if 2 * step > (np.abs(nodes - centre).max() - slack) / fx:  # nothing may thin out
+        np.testing.assert_array_equal(kept, nodes)
+
+
+def test_the_graded_water_changes_nothing_at_full_size_and_little_at_212(mi):
+    """At 848x480 (and 424x240) the harbor water is the uniform mesh, vertex for vertex; at
+    212x120 a quarter of it goes, and the frame hardly changes: the same valid pixels and
+    apparent depths, a few pixels a few grey levels off."""
+    from simbench.bench.chain.frames import jonswap_sea
+    from simbench.render import scene_parts
+    from simbench.render.parts import TRUTH_GRID_M, truth_surface
+    from simbench.render.stereo_render import render_stereo
+
+    layout, wave = harbor_layout(0), jonswap_sea(0.02, 1.5, 0)
+    uniform = scene_parts(layout, wave, 1.0, texture_px=128)
+    for res in ((848, 480), (424, 240)):
+        rig = StereoRig.d435i(0.085, np.radians(25), resolution=res)
+        graded = scene_parts(layout, wave, 1.0, texture_px=128, view=rig)
+        np.testing.assert_array_equal(graded.water.vertices, uniform.water.vertices)
+    rig = StereoRig.d435i(0.085, np.radians(25), resolution=(212, 120))
+    graded = scene_parts(layout, wave, 1.0, texture_px=128, view=rig)
+    assert len(graded.water.vertices) < 0.8 * len(uniform.water.vertices)
+    surface = truth_surface(wave, 1.0, layout.extent, TRUTH_GRID_M)
+    a = render_stereo(uniform, rig, 2, seed=0, surface=surface)
+    b = render_stereo(graded, rig, 2, seed=0, surface=surface)
+    diff = np.abs(a.left.astype(int) - b.left)
+    assert diff.mean() < 0.1 and (diff > 2).mean() < 0.005
+    assert (a.truth.valid ^ b.truth.valid).mean() < 0.002
+    both = a.truth.valid & b.truth.valid
+    assert np.quantile(np.abs(a.truth.apparent_depth - b.truth.apparent_depth)[both], 0.99) < 1e-3

@@ -33,18 +33,20 @@ def test_frames_from_the_updated_scene_are_the_fresh_frames(mi):
 
 
 def test_new_sensors_reuse_the_scene_and_new_geometry_loads_one(mi):
-    """Another sample count or image size: the kept scene with that frame's sensors (the
-    fresh frame's bytes); other obstacles, or calm water's coarser mesh: a fresh load."""
+    """Another sample count, or a pose within the water grading's quantum: the kept scene
+    with that frame's sensors (the fresh frame's bytes); another image size (whose water is
+    graded otherwise at 212 px), other obstacles, or calm water's coarser mesh: a fresh load."""
     layout, wave = harbor_layout(0), jonswap_sea(0.02, 1.5, 0)
     cache = SceneCache()
     rig = StereoRig(*_rig(0))
     render_frame(layout, rig, wave, 0.4, 2, seed=0, scenes=cache)
-    for small, spp in ((rig, 4), (StereoRig(*_rig(1, res=(106, 60))), 2)):
-        kept = render_frame(layout, small, wave, 0.5, spp, seed=3, scenes=cache)
-        fresh = render_frame(layout, small, wave, 0.5, spp, seed=3)
+    for other, spp in ((rig, 4), (StereoRig(*_rig(1)), 2)):
+        kept = render_frame(layout, other, wave, 0.5, spp, seed=3, scenes=cache)
+        fresh = render_frame(layout, other, wave, 0.5, spp, seed=3)
         np.testing.assert_array_equal(kept.left, fresh.left)
         np.testing.assert_array_equal(kept.right, fresh.right)
     assert (cache.loads, cache.updates) == (1, 2)
+    render_frame(layout, StereoRig(*_rig(1, res=(106, 60))), wave, 0.4, 2, seed=0, scenes=cache)
     render_frame(harbor_layout(1), rig, wave, 0.4, 2, seed=0, scenes=cache)
     render_frame(harbor_layout(1), rig, None, 0.4, 2, seed=0, scenes=cache)
-    assert (cache.loads, cache.updates) == (3, 2)
+    assert (cache.loads, cache.updates) == (4, 2)
