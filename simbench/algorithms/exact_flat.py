@@ -63,8 +63,9 @@ def _crossing_sin(u, big_d, hc, d, n):
         # at rounding level; or, away from grazing incidence (n u < QUADRATIC_SIN), a step
         # so small that Newton's quadratic convergence leaves an error of its square, or
         # whose error estimated from that convergence (step^3 / last^2) is at rounding level
+        estimated = last < 1.0 and step * step * step <= 4 * _EPS * u * last * last
         done = step <= 4 * _EPS * u or (n * u_new < QUADRATIC_SIN and (
-            step <= QUADRATIC_INNER * u or (last < 1.0 and step * step * step <= 4 * _EPS * u * last * last)))
+            step <= QUADRATIC_INNER * u or estimated))
         last = step
         u = u_new
         if done or u != u:

@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from . import exact_flat
+from .surface import FlatSurface
 
 TOL = 1e-10
 """Convergence: both components of the Newton step (m) at most this (as the NumPy path)."""
@@ -52,19 +53,6 @@ def _lerp(a, i, j, u, v):
             + u * ((1 - v) * a[i + 1, j] + v * a[i + 1, j + 1]))
 
 
-def _gradient(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy):
-    """(d/dqx, d/dqy of the path length, Q's elevation) at the horizontal position q."""
-    i, j, u, v = _cell(qx, qy, grid)
-    qz = _lerp(z, i, j, u, v)
-    slx, sly = _lerp(gx, i, j, u, v), _lerp(gy, i, j, u, v)
-    ax, ay, az = qx - c[0], qy - c[1], qz - c[2]
-    bx, by, bz = sx_ - qx, sy_ - qy, sz_ - qz
-    la = math.sqrt(ax * ax + ay * ay + az * az)
-    lb = math.sqrt(bx * bx + by * by + bz * bz)
-    wx, wy, wz = ax / la - n * bx / lb, ay / la - n * by / lb, az / la - n * bz / lb
-    return wx + wz * slx, wy + wz * sly, qz
-
-
 def _d_lerp(a, i, j, u, v, grid):
     """(d/dx, d/dy) (per m) of the bilinear interpolant of ``a`` in cell (i, j) at (u, v)."""
     ddx = ((1 - u) * (a[i, j + 1] - a[i, j]) + u * (a[i + 1, j + 1] - a[i + 1, j])) * grid[6]
@@ -73,7 +61,8 @@ def _d_lerp(a, i, j, u, v, grid):
 
 
 def _gradient_jacobian(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy):
-    """``_gradient``'s two components g and their analytic Jacobian d g_i / d q_j (per m):
+    """The path length's gradient g = (d/dqx, d/dqy) |Q - C| + n |S - Q| at the horizontal
+    position q (Q on the bilinear height field) and its analytic Jacobian d g_i / d q_j (per m):
     with w = a / |a| - n b / |b| (a = Q - C, b = S - Q) and Q moving by m_j = (e_j, dz/dq_j),
     d w = (m - a^ (a^ . m)) / |a| + n (m - b^ (b^ . m)) / |b|, and g_i = w_i + w_z s_i with
     the bilinear slopes s and their cell derivatives. Outside the grid (edge values held) the
@@ -145,7 +134,9 @@ def _newton(qx, qy, c, sx_, sy_, sz_, n, grid, z, gx, gy, quadratic):
         d1 = (j00 * g1 - j10 * g0) / det
         qx, qy = qx - d0, qy - d1
         step = max(abs(d0), abs(d1))
-        if step <= TOL or (step <= 1e-5 and last < 1.0 and step * step * step <= quadratic * last * last):
+        quadratic_done = (step <= 1e-5 and last < 1.0
+                          and step * step * step <= quadratic * last * last)
+        if step <= TOL or quadratic_done:
             i, j, u, v = _cell(qx, qy, grid)
             return qx, qy, _lerp(z, i, j, u, v), j00, j01, j10, j11
         if not (math.isfinite(d0) and math.isfinite(d1)):
@@ -256,7 +247,6 @@ if exact_flat.AVAILABLE:
     _crossing_sin = exact_flat._crossing_sin
     _cell = numba.njit(_cell, **_jit)
     _lerp = numba.njit(_lerp, **_jit)
-    _grad = numba.njit(_gradient, **_jit)
     _d_lerp = numba.njit(_d_lerp, **_jit)
     _grad_jac = numba.njit(_gradient_jacobian, **_jit)
     _start = numba.njit(_flat_start, **_jit)
@@ -325,13 +315,12 @@ def apparent_and_crossing(points_w: np.ndarray, rig, n_water: float, surface,
     Newton starts at ``left_hint`` (..., 2), a horizontal position near its crossing (e.g.
     where the pixel's ray met the rendered water mesh; NaN or None: the flat-water crossing),
     the right path's at the left crossing moved to first order in the baseline
-    (``_moved_start``); a start that does not converge is retried from the flat-water crossing. Where a
-    wavy surface has several stationary paths, the one nearest the start is found; a point
+    (``_moved_start``); a start that does not converge is retried from the flat-water
+    crossing. Where a wavy surface has several stationary paths, the one nearest the start
+    is found; a point
     whose crossing neither start finds gets NaN. Each Newton stops as ``_newton`` with
     QUADRATIC (an error estimated at <= 1e-12 m; tests hold them within 1e-9 m of
     ``grid_crossings``')."""
-    from .surface import FlatSurface
-
     s = np.asarray(points_w, float)
     flat = s.reshape(-1, 3)
     level = np.nan
@@ -343,8 +332,9 @@ def apparent_and_crossing(points_w: np.ndarray, rig, n_water: float, surface,
     sh[:, 3:] = np.nan if left_hint is None else np.asarray(left_hint, float).reshape(-1, 2)
     lc, rc = rig.left, rig.right
     cams = [exact_flat._camera_array(c) for c in (lc, rc)]
-    shifted = [c - np.array([0.0, 0.0, 0.0 if level != level else level] + [0.0] * 9)
-               for c in cams]
+    lift = np.zeros(12)
+    lift[2] = 0.0 if np.isnan(level) else level  # camera heights above the flat water
+    shifted = [c - lift for c in cams]
     out = np.empty((flat.shape[0], 7))
     exact_flat.run_chunked(_apparent_kernel, sh, (
         cams[0], cams[1], float(lc.fx), float(lc.fy), float(lc.cx), float(lc.cy),

@@ -118,7 +118,8 @@ def apparent_point_and_crossing(true_points_w, rig: StereoRig, n_water: float = 
     not used."""
     _check_h_n(rig.height, n_water)
     s = np.asarray(true_points_w, float)
-    if exact_flat.AVAILABLE and (surface is None or isinstance(surface, (FlatSurface, GridSurface))):
+    compiled = surface is None or isinstance(surface, (FlatSurface, GridSurface))
+    if exact_flat.AVAILABLE and compiled:
         from .grid_crossing import apparent_and_crossing
 
         return apparent_and_crossing(s, rig, n_water, surface, left_hint)

@@ -30,7 +30,8 @@ def _same_mesh(a: MeshArrays, b: MeshArrays, water: bool = False) -> bool:
         return True
     if water:
         return (a.vertices.shape == b.vertices.shape and np.array_equal(a.faces, b.faces)
-                and np.array_equal(a.uv, b.uv) and np.array_equal(a.vertices[:, :2], b.vertices[:, :2]))
+                and np.array_equal(a.uv, b.uv)
+                and np.array_equal(a.vertices[:, :2], b.vertices[:, :2]))
     return all(np.array_equal(getattr(a, k), getattr(b, k)) for k in ("vertices", "faces",
                                                                         "normals", "uv"))
 
