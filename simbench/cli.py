@@ -218,6 +218,7 @@ def cmd_regress(args) -> int:
     import tempfile
 
     from simbench.bench.config import load_experiment
+    from simbench.bench.provenance import differences, provenance
     from simbench.bench.runner import run_experiment
     from simbench.bench.sweep import regress
     from simbench.io import write_json
@@ -243,12 +244,18 @@ def cmd_regress(args) -> int:
         print(f"simbench: regress: {len(failed)} case(s) failed, no comparison and no baseline "
               "written: " + "; ".join(failed), file=sys.stderr)
         return 1
-    now = regress.flatten(metrics)
+    rules = regress.DEFAULT_RULES if stored is None else regress.rules_of(stored)
+    now = regress.flatten(metrics, rules)
+    made_by = provenance()
     if args.update:
-        write_json(baseline, regress.baseline_document(now, cfg.name, metrics, cfg))
+        write_json(baseline, regress.baseline_document(now, cfg.name, metrics, cfg, rules, made_by))
         print(f"baseline written: {baseline} ({len(now)} metrics)")
         return 0
-    verdicts = regress.compare(stored["metrics"], now)
+    moved = differences(stored.get("made_by") or {}, made_by)
+    if moved:
+        print(f"this machine differs from the one that made {baseline} (numbers may move within "
+              "the tolerances):\n  " + "\n  ".join(moved))
+    verdicts = regress.compare(stored["metrics"], now, rules)
     print(regress.table(verdicts, only_changes=not args.all))
     bad = [v for v in verdicts if v.verdict in ("REGRESSION", "missing")]
     print(f"{len(verdicts)} metrics: {len(bad)} regressed or missing, "

@@ -21,6 +21,8 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
+from simbench.cpu_paths import LLVM_TARGET_ENV, parse_llvm_target
+
 PROBE = (
     "import mitsuba as mi, numpy as np; mi.set_variant('{variant}');"
     "s = mi.load_dict({{'type': 'scene', 'i': {{'type': 'path'}},"
@@ -165,9 +167,48 @@ def mitsuba(prefer: str | None = None):
             raise ImportError("simbench.render needs Mitsuba 3: pip install 'simbench[render]'") from exc
         mi.set_variant(choice.name)
         _ACTIVE = choice
+        if choice.name.startswith("llvm"):
+            apply_llvm_target(os.environ.get(LLVM_TARGET_ENV, ""))
     import mitsuba as mi
 
     return mi
+
+
+def _drjit_core():
+    """Dr.Jit's core library (ctypes): its LLVM target calls have no Python binding."""
+    import drjit
+
+    return ctypes.CDLL(os.path.join(os.path.dirname(drjit.__file__), "libdrjit-core.so"))
+
+
+def apply_llvm_target(text: str) -> None:
+    """Make Dr.Jit's LLVM backend compile for ``"CPU;FEATURES;WIDTH"`` (simbench.cpu_paths:
+    an emulated CPU); '' changes nothing, empty fields keep Dr.Jit's own values. Call it
+    after the llvm variant is set and before the first kernel."""
+    if not text:
+        return
+    cpu, features, width = parse_llvm_target(text)
+    now = llvm_target()
+    lib = _drjit_core()
+    set_target = lib._Z19jit_llvm_set_targetPKcS0_j  # jit_llvm_set_target(cpu, features, width)
+    set_target.argtypes = [ctypes.c_char_p, ctypes.c_char_p, ctypes.c_uint32]
+    set_target(cpu.encode() or now["cpu"].encode(), features.encode() or now["features"].encode(),
+               width or now["vector_width"])
+
+
+def llvm_target() -> dict:
+    """Dr.Jit's LLVM target as it compiles now: {'cpu', 'features', 'vector_width'} (the
+    facts that change a rendered image's last bits between CPUs); {} if Dr.Jit's LLVM
+    backend is not loaded in this process."""
+    if _ACTIVE is None or not _ACTIVE.name.startswith("llvm"):
+        return {}
+    lib = _drjit_core()
+    cpu, feat, width = (lib._Z19jit_llvm_target_cpuv, lib._Z24jit_llvm_target_featuresv,
+                        lib._Z21jit_llvm_vector_widthv)
+    cpu.restype = feat.restype = ctypes.c_char_p
+    width.restype = ctypes.c_uint32
+    return {"cpu": (cpu() or b"").decode(), "features": (feat() or b"").decode(),
+            "vector_width": int(width())}
 
 
 def active_variant() -> VariantChoice | None:

@@ -7,6 +7,8 @@ matcher on small synthetic pairs of known (vertical) disparity: the tile grid an
 import numpy as np
 import pytest
 
+from tests.tolerances import OPENCV_F32
+
 from simbench.algorithms.stereo import (SgbmParams, _sample_right, _zncc, depth_from_disparity,
                                         horizontal_texture, match, match_multirow,
                                         vertical_disparity_field)
@@ -681,8 +683,9 @@ def test_field_through_three_tiles_is_their_plane_held_above_and_below_and_clipp
     from simbench.algorithms.stereo import _tile_samples
 
     left, right = _patch_pair(120, 300, [(37, 90, -2), (37, 209, 2), (82, 90, 0)], 8)
-    np.testing.assert_array_equal(_tile_samples(left, right, -4, 4, _P16),
-                                  [[82, 37, -2], [201, 37, 2], [82, 82, 0]])
+    # the sub-pixel peak comes from OpenCV's float32 matchTemplate (IPP's CPU dispatch)
+    np.testing.assert_allclose(_tile_samples(left, right, -4, 4, _P16),
+                               [[82, 37, -2], [201, 37, 2], [82, 82, 0]], **OPENCV_F32)
     field = vertical_disparity_field(left, right, -4, 4, _P16)
     assert field.dtype == np.float32 and field.shape == (120, 300)
     v, u = np.mgrid[0:120, 0:300].astype(float)
@@ -702,9 +705,12 @@ def test_field_of_tiles_in_one_column_is_their_median():
     left, right = _patch_pair(120, 300, [(15, 90, 1), (60, 90, 2), (105, 90, 4)], 8)
     field = vertical_disparity_field(left, right, -4, 4, _P16)
     assert field.dtype == np.float32 and field.shape == (120, 300)
-    assert np.all(field == 2.0)
+    # one value everywhere (the median: exactly one of the samples), which is OpenCV's
+    # float32 sub-pixel peak (IPP's CPU dispatch: 2.0 or 1.9999998)
+    assert np.all(field == field[0, 0])
+    np.testing.assert_allclose(field, 2.0, **OPENCV_F32)
     row = _patch_pair(120, 300, [(60, 50, -1), (60, 130, 3), (60, 249, -3)], 8)
-    np.testing.assert_array_equal(vertical_disparity_field(*row, -4, 4, _P16), -1.0)
+    np.testing.assert_allclose(vertical_disparity_field(*row, -4, 4, _P16), -1.0, **OPENCV_F32)
 
 
 def test_field_without_consistent_samples_is_zero():

@@ -17,13 +17,16 @@ def _metrics(tmp_path, name):
 
 
 def test_compare_rules():
-    base = {"a/eq5/error_ratio": 0.02, "a/valid_fraction": 0.8, "a/eq5/risk/false_safe_rate": 0.1}
+    base = {"a/eq5/error_ratio_median": 0.02, "a/valid_fraction": 0.8,
+            "a/eq5/risk/false_safe_rate": 0.1}
     same = regress.compare(base, dict(base))
     assert not regress.failed(same) and {v.verdict for v in same} == {"ok"}
-    worse = regress.compare(base, {**base, "a/eq5/error_ratio": 0.04, "a/valid_fraction": 0.9})
+    worse = regress.compare(base, {**base, "a/eq5/error_ratio_median": 0.04, "a/valid_fraction": 0.9})
     verdicts = {v.metric: v.verdict for v in worse}
-    assert verdicts == {"a/eq5/error_ratio": "REGRESSION", "a/valid_fraction": "better",
+    assert verdicts == {"a/eq5/error_ratio_median": "REGRESSION", "a/valid_fraction": "better",
                         "a/eq5/risk/false_safe_rate": "ok"}
+    # the paper's mean error ratio (one wrong top decides it) is reported, never compared
+    assert regress.compare({"a/eq5/error_ratio": 0.02}, {"a/eq5/error_ratio": 0.5}) == []
     assert regress.failed(regress.compare(base, {"a/valid_fraction": 0.8,
                                                  "a/eq5/risk/false_safe_rate": 0.1}))  # missing
     assert "REGRESSION" in regress.table(worse)
@@ -41,7 +44,28 @@ def test_regress_catches_a_dropped_refraction_correction(tmp_path, monkeypatch):
     verdicts = regress.compare(baseline, broken)
     assert regress.failed(verdicts)
     bad = {v.metric for v in verdicts if v.verdict == "REGRESSION"}
-    assert any(m.endswith("eq5/error_ratio") for m in bad)
+    assert any(m.endswith("eq5/error_ratio_median") for m in bad)
+
+
+def test_a_baselines_own_tolerances_are_the_ones_compared():
+    """The baseline's ``tolerances`` block overrides the defaults family by family (and may
+    add a family); a malformed entry is a one-line ConfigError naming it."""
+    import pytest
+
+    from simbench.errors import ConfigError
+
+    base, now = {"a/valid_fraction": 0.8}, {"a/valid_fraction": 0.75}
+    assert regress.failed(regress.compare(base, now))  # default: 0.02
+    rules = regress.rules_of({"tolerances": {"valid_fraction": {"higher_is_worse": False,
+                                                                "abs": 0.06, "rel": 0.0}}})
+    assert not regress.failed(regress.compare(base, now, rules))
+    assert rules["p95_abs"] == regress.DEFAULT_RULES["p95_abs"]  # the others stay
+    extra = regress.rules_of({"tolerances": {"my_score": {"higher_is_worse": True, "abs": 0.1}}})
+    assert regress.failed(regress.compare({"c/my_score": 0.1}, {"c/my_score": 0.3}, extra))
+    with pytest.raises(ConfigError, match="tolerances.valid_fraction"):
+        regress.rules_of({"tolerances": {"valid_fraction": {"abs": 0.1}}})
+    with pytest.raises(ConfigError, match=">= 0"):
+        regress.rules_of({"tolerances": {"valid_fraction": {"higher_is_worse": False, "abs": -1}}})
 
 
 def test_regress_cli_without_baseline_is_usage_error(tmp_path):

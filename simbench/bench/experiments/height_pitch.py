@@ -4,7 +4,9 @@ or the paper's Table II benchmarks), runs the chain and scores it (DESIGN.md sec
 
 - depth error ratio per top (paper): |median over the top - truth| / truth, for each
   configured depth method (default raw, Eq. 5, exact; plug-ins alike), averaged over the
-  tops in view;
+  tops in view (``error_ratio``, the paper's) and its robust twin, the median over the tops
+  (``error_ratio_median``): one wrongly matched top moves the mean by its own error / N, and
+  on another CPU's renders it may be another top (the regression suite compares the twin);
 - per-pixel statistics of every valid underwater pixel;
 - risk per obstacle (headline): each underwater obstacle's level graded from the method's
   depth over its pixels (``chain.scoring``) against its true level from its top's true
@@ -77,6 +79,7 @@ def run_case(cfg: dict, case_dir: Path) -> dict:
         ratios = [abs(v - truth[k]) / truth[k] for k, v in medians[m].items() if np.isfinite(v)]
         predicted = predicted_obstacle_levels(c.depth[m], t.object_ids, under, levels, PAPER_SCAN)
         out[m] = {"error_ratio": float(np.mean(ratios)) if ratios else None,
+                  "error_ratio_median": float(np.median(ratios)) if ratios else None,
                   "pixels": error_stats(c.depth[m][under], true_p[under]),
                   "risk": obstacle_confusion(levels, predicted),
                   "risk_pixels": confusion(true_p[under], c.depth[m][under], PAPER_SCAN)}

@@ -20,11 +20,15 @@ from pathlib import Path
 from simbench.errors import ConfigError
 
 # (suffix, higher_is_worse, absolute tolerance[, relative tolerance]): a change counts once it
-# exceeds the larger of the absolute and the relative (to the baseline) tolerance
+# exceeds the larger of the absolute and the relative (to the baseline) tolerance. These are
+# the defaults; a baseline's own ``tolerances`` block overrides them family by family.
+# ``error_ratio`` (the paper's mean over the tops) is not compared: one wrongly matched top
+# decides it, and another CPU's renders (Embree's and Dr.Jit's code paths) pick another top
+# (0.568 -> 0.299 on one case between an AVX-512 and an AVX2 machine); its median twin is.
 TOLERANCES = (
     ("band_median_relative_error", True, 0.02, 0.01),
     ("median_relative_error", True, 0.02, 0.01),
-    ("error_ratio", True, 0.005),
+    ("error_ratio_median", True, 0.005),
     ("median_abs", True, 0.0005),
     ("p95_abs", True, 0.002),
     ("false_safe_rate", True, 0.02),
@@ -54,35 +58,63 @@ class Verdict:
         return self.now - self.baseline
 
 
-def flatten(metrics: dict) -> dict[str, float]:
-    """``{label/method/metric: value}`` of a sweep's metrics, for the metric families in
-    TOLERANCES (None values are kept out)."""
+Rules = dict[str, tuple[bool, float, float]]
+"""{family suffix: (higher_is_worse, absolute tolerance, relative tolerance)}."""
+
+DEFAULT_RULES: Rules = {s: (w, t, r[0] if r else 0.0) for s, w, t, *r in TOLERANCES}
+
+
+def rules_of(baseline: dict) -> Rules:
+    """The comparison rules of a baseline document: DEFAULT_RULES, with the families of its
+    ``tolerances`` block ({suffix: {higher_is_worse, abs, rel}}) in their place (a family the
+    block adds is compared too). ConfigError naming the family if an entry is malformed."""
+    rules = dict(DEFAULT_RULES)
+    for suffix, entry in (baseline.get("tolerances") or {}).items():
+        try:
+            worse, tol, rel = bool(entry["higher_is_worse"]), float(entry["abs"]), float(entry.get("rel", 0.0))
+        except (TypeError, KeyError, ValueError):
+            raise ConfigError(f"--baseline: tolerances.{suffix}: must be {{higher_is_worse, abs, rel}}, "
+                              f"got {entry!r}") from None
+        if tol < 0 or rel < 0:
+            raise ConfigError(f"--baseline: tolerances.{suffix}: abs and rel must be >= 0, got {entry!r}")
+        rules[suffix] = (worse, tol, rel)
+    return rules
+
+
+def flatten(metrics: dict, rules: Rules = DEFAULT_RULES) -> dict[str, float]:
+    """``{label/method/metric: value}`` of a sweep's metrics, for the metric families of
+    ``rules`` (None values are kept out)."""
     out = {}
     for case in metrics["cases"].values():
-        _walk(case["label"], case["metrics"] or {}, out)
+        _walk(case["label"], case["metrics"] or {}, out, rules)
     return dict(sorted(out.items()))
 
 
-def _walk(prefix: str, d: dict, out: dict) -> None:
+def _walk(prefix: str, d: dict, out: dict, rules: Rules) -> None:
     for k, v in d.items():
         path = f"{prefix}/{k}"
         if isinstance(v, dict):
-            _walk(path, v, out)
-        elif isinstance(v, (int, float)) and not isinstance(v, bool) and _rule(path):
+            _walk(path, v, out, rules)
+        elif isinstance(v, (int, float)) and not isinstance(v, bool) and _rule(path, rules):
             out[path] = float(v)
 
 
-def _rule(path: str):
-    """(higher_is_worse, absolute tolerance, relative tolerance) of a metric path, or None."""
-    for suffix, worse_up, tol, *rel in TOLERANCES:
-        if path.endswith("/" + suffix):
-            return worse_up, tol, (rel[0] if rel else 0.0)
-    return None
+def _rule(path: str, rules: Rules = DEFAULT_RULES):
+    """(higher_is_worse, absolute tolerance, relative tolerance) of a metric path (the
+    longest matching family suffix), or None."""
+    best = None
+    for suffix, rule in rules.items():
+        if path.endswith("/" + suffix) and (best is None or len(suffix) > len(best[0])):
+            best = suffix, rule
+    return best and best[1]
 
 
-def compare(baseline: dict[str, float], now: dict[str, float]) -> list[Verdict]:
-    """A verdict per metric in either set."""
+def compare(baseline: dict[str, float], now: dict[str, float],
+            rules: Rules = DEFAULT_RULES) -> list[Verdict]:
+    """A verdict per metric in either set (of the families in ``rules``)."""
     out = []
+    baseline = {k: v for k, v in baseline.items() if _rule(k, rules)}
+    now = {k: v for k, v in now.items() if _rule(k, rules)}
     for key in sorted(set(baseline) | set(now)):
         b, n = baseline.get(key), now.get(key)
         if b is None:
@@ -90,7 +122,7 @@ def compare(baseline: dict[str, float], now: dict[str, float]) -> list[Verdict]:
         elif n is None:
             out.append(Verdict(key, b, None, "missing"))
         else:
-            worse_up, tol, rel = _rule(key)
+            worse_up, tol, rel = _rule(key, rules)
             tol = max(tol, rel * abs(b))
             change = (n - b) if worse_up else (b - n)
             verdict = "REGRESSION" if change > tol + 1e-12 else ("better" if change < -tol else "ok")
@@ -127,20 +159,18 @@ def read_baseline(path: Path) -> dict:
     return doc
 
 
-def load_baseline(path: Path) -> dict[str, float]:
-    """The baseline's flattened metrics."""
-    return read_baseline(path)["metrics"]
-
-
 def baseline_document(metrics: dict[str, float], experiment: str, run: dict | None = None,
-                      cfg=None) -> dict:
-    """What ``--update`` writes: the metrics, tolerances, and what produced them (simbench's
-    version, render variants seen, resolution and spp, the algorithms' code identities)."""
+                      cfg=None, rules: Rules = DEFAULT_RULES, made_by: dict | None = None) -> dict:
+    """What ``--update`` writes: the metrics, the tolerances they are compared under, and
+    what produced them (simbench's version, render variants seen, resolution and spp, the
+    algorithms' code identities; ``made_by``: provenance's stack and machine facts)."""
     from simbench import __version__
 
     doc = {"experiment": experiment, "metrics": metrics, "simbench": __version__,
-           "tolerances": {s: {"higher_is_worse": w, "abs": t, "rel": r[0] if r else 0.0}
-                          for s, w, t, *r in TOLERANCES}}
+           "tolerances": {s: {"higher_is_worse": w, "abs": t, "rel": r}
+                          for s, (w, t, r) in sorted(rules.items())}}
+    if made_by is not None:
+        doc["made_by"] = made_by
     if run is not None:
         cases = run.get("cases", {}).values()
         doc["variants"] = sorted({(c["metrics"] or {}).get("variant", "") for c in cases} - {""})
