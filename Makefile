@@ -8,22 +8,48 @@ DEMO_OUT ?= out/demo
 BENCH_ARGS ?=
 # make bench BENCH_ARGS="--quick --json out/bench.json"
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench clean regress lock regress-update
+
+# A fresh install gets the versions of requirements.lock (pip -c); pyproject.toml keeps ranges.
+LOCK   := requirements.lock
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip setuptools wheel
+	$(BIN)/python -m pip install --quiet -c $(LOCK) pip setuptools wheel
 
-$(STAMP): pyproject.toml | $(BIN)/python
-	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
+$(STAMP): pyproject.toml $(LOCK) | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -c $(LOCK) -e '.[$(EXTRAS)]'
 	touch $@
 
 demo: $(STAMP)
 	$(BIN)/simbench demo --out $(DEMO_OUT)
 
+# The suite, then the algorithm and value tests again on another CPU's code paths
+# (simbench.cpu_paths: OpenCV/IPP, NumPy, OpenBLAS, numba, Dr.Jit at SSE4.2 / 4 lanes), so a
+# test that holds only on this CPU fails here before it fails on the next machine.
+CPU_PATH ?= sse42
 test: $(STAMP)
 	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
+	$(BIN)/python -m simbench.cpu_paths $(CPU_PATH) -- $(BIN)/python -m pytest -q -p no:cacheprovider tests/algorithms tests/test_cpu_paths.py
+
+# The regression suite against the committed baseline, here and on the emulated paths.
+regress: $(STAMP)
+	$(BIN)/simbench regress --baseline experiments/baseline.json
+	for p in $(REGRESS_PATHS); do $(BIN)/python -m simbench.cpu_paths $$p -- $(BIN)/simbench regress --baseline experiments/baseline.json || exit 1; done
+REGRESS_PATHS ?= sse42 wide16
+
+# Regenerate the lock from a fresh venv with the newest versions pyproject.toml allows (on
+# purpose, in its own commit, with `make regress-update` after it and the note saying what moved).
+lock:
+	rm -rf .venv-lock && $(PYTHON) -m venv .venv-lock
+	.venv-lock/bin/python -m pip install --quiet --upgrade pip setuptools wheel
+	.venv-lock/bin/python -m pip install --quiet '.[all,test]'
+	{ sed -n '1,/^# in its own commit/p' $(LOCK); .venv-lock/bin/pip freeze --all --exclude-editable | grep -v '^simbench'; } > $(LOCK).new
+	mv $(LOCK).new $(LOCK) && rm -rf .venv-lock
+
+regress-update: $(STAMP)
+	$(BIN)/simbench regress --baseline experiments/baseline.json --update
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_all.py $(BENCH_ARGS)

@@ -36,7 +36,7 @@ LLVM_TARGET_ENV = "SIMBENCH_LLVM_TARGET"
 string, lanes per vector); empty fields keep Dr.Jit's own choice."""
 
 _AVX512_NPY = "X86_V4 AVX512_ICL AVX512_SPR"
-_AVX512_CV = "AVX512_SKX,AVX512_CLX,AVX512_CNL,AVX512_ICL"
+_AVX512_CV = "AVX512-SKX,AVX512-CLX,AVX512-CNL,AVX512-ICL"
 _AVX512_LLVM = "-avx512f,-avx512cd,-avx512bw,-avx512dq,-avx512vl,-avx512vnni,-avx512bf16,-avx512fp16"
 
 
@@ -82,6 +82,10 @@ CPU_PATHS: Mapping[str, CpuPath] = MappingProxyType({p.name: p for p in (
 """The emulated paths, by name."""
 
 
+SWITCHES = tuple(sorted({k for p in CPU_PATHS.values() for k in p.env}))
+"""Every environment variable a path sets."""
+
+
 def get(name: str) -> CpuPath:
     """The path called ``name``; ValueError naming the choices otherwise."""
     try:
@@ -91,10 +95,37 @@ def get(name: str) -> CpuPath:
 
 
 def env_for(name: str, base: Mapping[str, str] | None = None) -> dict[str, str]:
-    """``base`` (default: os.environ) with the variables of path ``name`` set."""
-    out = dict(os.environ if base is None else base)
-    out.update(get(name).env)
+    """``base`` (default: os.environ) with every switch of another path removed and those of
+    path ``name`` set (so ``native`` is the machine's own dispatch even from inside a path)."""
+    path = get(name)
+    out = {k: v for k, v in (os.environ if base is None else base).items() if k not in SWITCHES}
+    out.update(path.env)
+    if "OPENCV_CPU_DISABLE" in out:  # OpenCV warns at import of every feature the CPU lacks
+        have = _cpu_flags()
+        keep = [f for f in out["OPENCV_CPU_DISABLE"].split(",")
+                if have is None or _OPENCV_FLAG.get(f, "") in have]
+        out["OPENCV_CPU_DISABLE"] = ",".join(keep)
+        if not keep:
+            del out["OPENCV_CPU_DISABLE"]
     return out
+
+
+_OPENCV_FLAG = {"AVX": "avx", "FP16": "f16c", "AVX2": "avx2", "FMA3": "fma", "AVX_VNNI": "avx_vnni",
+                "AVX512-SKX": "avx512f", "AVX512-CLX": "avx512_vnni", "AVX512-CNL": "avx512ifma",
+                "AVX512-ICL": "avx512_vbmi2"}
+"""OpenCV's feature names -> the /proc/cpuinfo flag that says the CPU has it."""
+
+
+def _cpu_flags() -> set[str] | None:
+    """The CPU's flags from /proc/cpuinfo, or None where it cannot be read."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    return set(line.partition(":")[2].split())
+    except OSError:
+        pass
+    return None
 
 
 def parse_llvm_target(text: str) -> tuple[str, str, int]:

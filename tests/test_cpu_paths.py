@@ -26,7 +26,7 @@ def _machine_on(path: str, extra: dict | None = None) -> dict:
 def test_every_path_names_known_switches_and_a_bad_name_is_one_line():
     assert "native" in cpu_paths.CPU_PATHS and not cpu_paths.get("native").env
     for p in cpu_paths.CPU_PATHS.values():
-        assert set(p.env) <= set(provenance.SWITCHES)
+        assert set(p.env) <= set(cpu_paths.SWITCHES)
         if cpu_paths.LLVM_TARGET_ENV in p.env:
             cpu_paths.parse_llvm_target(p.env[cpu_paths.LLVM_TARGET_ENV])
     with pytest.raises(ValueError, match="must be one of native"):

@@ -16,14 +16,11 @@ import os
 import platform
 from importlib import metadata
 
-from simbench.cpu_paths import CPU_PATHS
+from simbench.cpu_paths import SWITCHES
 
 STACK = ("simbench", "numpy", "scipy", "mitsuba", "drjit", "karellen-llvm-core", "mujoco",
          "opencv-python-headless", "numba", "llvmlite", "capytaine", "trimesh", "OpenEXR")
 """The distributions whose versions change simbench's numbers."""
-
-SWITCHES = tuple(sorted({k for p in CPU_PATHS.values() for k in p.env}))
-"""Environment variables that pick code paths (those of simbench.cpu_paths)."""
 
 
 def stack() -> dict[str, str]:

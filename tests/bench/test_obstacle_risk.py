@@ -48,25 +48,53 @@ def test_predicted_level_uses_a_low_percentile_of_the_obstacle_pixels():
     assert got == {7: S, 8: None}
 
 
-def test_biased_methods_lose_to_exact_on_the_headline_pair(tmp_path):
+@pytest.fixture(scope="module")
+def biased_sweep(tmp_path_factory):
+    """raw, exact and exact x 0.9 / x 1.1 over 8 camera poses and seas, 27 tops each
+    straddling the risk thresholds: 216 graded obstacles per method, the same for all."""
     need_mitsuba()
     from simbench.bench.config import parse_experiment
     from simbench.bench.runner import run_experiment
 
     methods = ["raw", "exact", f"{FIX}:exact_shallow_10pct", f"{FIX}:exact_deep_10pct"]
     cfg = parse_experiment({"kind": "sweep_height_pitch", "heights_m": [0.085, 0.15],
-                            "pitches_deg": [25.0], "seas": [{"name": "calm"}],
+                            "pitches_deg": [20.0, 30.0],
+                            "seas": [{"name": "calm"}, {"name": "ripple", "hs_m": 0.01, "tp_s": 1.5}],
                             "resolution": [424, 240], "matcher": "sgbm", "methods": methods,
-                            "tops_per_level": 4})
-    cases = list(run_experiment(cfg, tmp_path, workers=1)["cases"].values())
-    pair = {m: np.array([[c["metrics"][m]["risk"]["false_safe_rate"],
-                          c["metrics"][m]["risk"]["false_alarm_rate"]] for c in cases]).sum(0)
-            for m in methods}
-    exact, shallow, deep = pair["exact"], pair[methods[2]], pair[methods[3]]
-    print({m: p.round(3).tolist() for m, p in pair.items()})
-    # each bias errs its own way more often, and in all (false-safe + false-alarm) more often
-    assert shallow[1] > exact[1] and shallow.sum() > exact.sum()
-    assert deep[0] > exact[0] and deep.sum() > exact.sum()
-    assert pair["raw"][1] > exact[1] and pair["raw"].sum() > exact.sum()
-    for c in cases:
-        assert c["metrics"]["true_levels"] == [4, 4, 4]
+                            "tops_per_level": 9})
+    return run_experiment(cfg, tmp_path_factory.mktemp("biased"), workers=2)
+
+
+def test_the_graded_obstacles_are_enough_for_power(biased_sweep):
+    from simbench.bench.stats import obstacle_errors
+
+    for c in biased_sweep["cases"].values():
+        assert c["metrics"]["true_levels"] == [9, 9, 9]
+    assert len(obstacle_errors(biased_sweep, "exact")) == 8 * 27
+
+
+@pytest.mark.parametrize("method, kind", [
+    ("raw", "misgraded"), ("raw", "false_alarm"), (f"{FIX}:exact_deep_10pct", "false_safe")])
+def test_a_biased_method_errs_significantly_more_than_exact(biased_sweep, method, kind):
+    """Paired over the same 216 obstacles (McNemar, exact binomial on the discordant ones,
+    an unseen obstacle counted SAFE): raw misgrades more obstacles than exact and grades
+    more of them too dangerous; depth x 1.1 grades more of them safer than they are; each
+    with p < 0.01 and the 95 % interval of the difference above 0. (Measured on an AVX2
+    machine: raw 31 vs 2 discordant, 37 vs 0; x 1.1 10 vs 0, p = 0.001.)"""
+    from simbench.bench.stats import paired_methods
+
+    got = paired_methods(biased_sweep, method, "exact", kind)
+    print(method, kind, got)
+    assert got.n == 216
+    assert got.difference > 0 and got.interval[0] > 0 and got.p_greater < 0.01
+
+
+def test_a_shallow_bias_never_grades_significantly_better_than_exact(biased_sweep):
+    """depth x 0.9 cannot be told from exact here (3 vs 1 discordant misgraded, 3 vs 0 false
+    alarms of 216): the obstacle rule (5th percentile over the obstacle's pixels) already
+    grades exact's tops on their shallowest pixels, so a 10 % shallower reading flips few
+    more. What holds with power: it is never the better of the two."""
+    from simbench.bench.stats import paired_methods
+
+    for kind in ("misgraded", "false_alarm"):
+        assert paired_methods(biased_sweep, "exact", f"{FIX}:exact_shallow_10pct", kind).p_greater > 0.05

@@ -124,7 +124,9 @@ def obstacle_confusion(true: dict[int, SafetyLevel], predicted: dict[int, Safety
     """The 3x3 counts [true level][predicted level] over the seen obstacles and the headline
     pair: false-safe rate (graded safer than true, among those not truly SAFE) and false-alarm
     rate (graded more dangerous than true, among those not truly DEADZONE); None where
-    undefined. ``unseen``: obstacles the method could not grade."""
+    undefined. ``unseen``: obstacles the method could not grade. ``graded``: [id, true level,
+    predicted level or -1 if unseen] per obstacle, in id order, for paired tests between
+    methods (simbench.bench.stats)."""
     m = np.zeros((3, 3), dtype=int)
     for k, t in true.items():
         p = predicted.get(k)
@@ -136,5 +138,7 @@ def obstacle_confusion(true: dict[int, SafetyLevel], predicted: dict[int, Safety
     worse = sum(m[i, j] for i in range(3) for j in range(3) if j < i)
     return {"matrix": m.tolist(), "n": int(m.sum()),
             "unseen": sum(predicted.get(k) is None for k in true),
+            "graded": [[int(k), int(t), -1 if predicted.get(k) is None else int(predicted[k])]
+                       for k, t in sorted(true.items())],
             "false_safe_rate": float(safer / can_be_safer) if can_be_safer else None,
             "false_alarm_rate": float(worse / can_be_worse) if can_be_worse else None}

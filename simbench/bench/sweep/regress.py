@@ -17,6 +17,8 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from simbench.errors import ConfigError
 
 # (suffix, higher_is_worse, absolute tolerance[, relative tolerance]): a change counts once it
@@ -26,18 +28,30 @@ from simbench.errors import ConfigError
 # decides it, and another CPU's renders (Embree's and Dr.Jit's code paths) pick another top
 # (0.568 -> 0.299 on one case between an AVX-512 and an AVX2 machine); its median twin is.
 TOLERANCES = (
+    # motion: MuJoCo and NumPy only; moved < 2e-10 across the emulated CPU paths
     ("band_median_relative_error", True, 0.02, 0.01),
     ("median_relative_error", True, 0.02, 0.01),
-    ("error_ratio_median", True, 0.005),
-    ("median_abs", True, 0.0005),
-    ("p95_abs", True, 0.002),
-    ("false_safe_rate", True, 0.02),
-    ("false_alarm_rate", True, 0.02),
-    ("valid_fraction", False, 0.02),
-    ("recall", False, 0.01),
-    ("precision", False, 0.01),
-    ("benchmarks_visible", False, 0.0),
-    ("false_clusters", True, 0.0),
+    # rendered cases: the renders' last bits move with the CPU (Embree, Dr.Jit's vector
+    # width), which moves the matcher's pixels near edges. Each tolerance is about twice the
+    # largest move measured across the native, sse42, wide16 and avx2 paths and the
+    # AVX-512 machine that made the previous baseline (in parentheses)
+    ("error_ratio_median", True, 0.01),            # (0.0038)
+    ("median_abs", True, 0.001),                   # m (0.00045)
+    ("p95_abs", True, 0.002),                      # m (0.00056)
+    ("risk_pixels/false_safe_rate", True, 0.05),   # (0.025)
+    # per-obstacle rates of one case rest on 6-12 obstacles: one obstacle moves them by
+    # 1/8-1/6 (measured 0.167), so a case catches two; the pooled rates over the suite's
+    # ~48 gradable obstacles a method catch three (measured 0.021, one obstacle)
+    ("risk/false_safe_rate", True, 0.2),
+    ("risk/false_alarm_rate", True, 0.2),
+    ("pooled_false_safe_rate", True, 0.045),
+    ("pooled_false_alarm_rate", True, 0.045),
+    ("valid_fraction", False, 0.02),               # (0.0065)
+    # scans: 3-5 clusters a case, one cluster moves precision by 0.13-0.33 (measured 0.133)
+    ("recall", False, 0.25),
+    ("precision", False, 0.25),
+    ("benchmarks_visible", False, 0.0),            # (0)
+    ("false_clusters", True, 0.0),                 # (0)
 )
 
 
@@ -87,7 +101,29 @@ def flatten(metrics: dict, rules: Rules = DEFAULT_RULES) -> dict[str, float]:
     out = {}
     for case in metrics["cases"].values():
         _walk(case["label"], case["metrics"] or {}, out, rules)
+    _walk("suite", pooled_risk(metrics), out, rules)
     return dict(sorted(out.items()))
+
+
+def pooled_risk(metrics: dict) -> dict:
+    """{method: {'risk': {'pooled_false_safe_rate', 'pooled_false_alarm_rate', 'obstacles'}}}:
+    each method's per-obstacle confusion summed over every case, so a rate rests on all the
+    suite's graded obstacles (one obstacle moves a case's rate by 1/8-1/6, the pooled one by
+    about 1/100). A method without a ``risk.matrix`` in any case is left out."""
+    total: dict[str, np.ndarray] = {}
+    for case in metrics["cases"].values():
+        for method, entry in (case["metrics"] or {}).items():
+            matrix = entry.get("risk", {}).get("matrix") if isinstance(entry, dict) else None
+            if matrix is not None:
+                total[method] = total.get(method, 0) + np.asarray(matrix, int)
+    out = {}
+    for method, m in sorted(total.items()):
+        safer, worse = np.triu(m, 1).sum(), np.tril(m, -1).sum()
+        out[method] = {"risk": {
+            "obstacles": int(m.sum()),
+            "pooled_false_safe_rate": float(safer / m[:2].sum()) if m[:2].sum() else None,
+            "pooled_false_alarm_rate": float(worse / m[1:].sum()) if m[1:].sum() else None}}
+    return out
 
 
 def _walk(prefix: str, d: dict, out: dict, rules: Rules) -> None:
