@@ -68,10 +68,11 @@ def _opencv() -> dict:
 
 def _numpy() -> dict:
     import numpy as np
-    from numpy._core import _multiarray_umath as umath
+    # where numpy.show_runtime() reads them (NumPy has no other public accessor)
+    from numpy._core._multiarray_umath import __cpu_baseline__, __cpu_dispatch__, __cpu_features__
 
-    active = [t for t in umath.__cpu_dispatch__ if umath.__cpu_features__.get(t)]
-    out = {"numpy_simd": " ".join(umath.__cpu_baseline__ + active)}
+    active = [t for t in __cpu_dispatch__ if __cpu_features__.get(t)]
+    out = {"numpy_simd": " ".join(__cpu_baseline__ + active)}
     libs = glob.glob(os.path.join(os.path.dirname(np.__file__), os.pardir, "numpy.libs",
                                   "libscipy_openblas*.so"))
     for path in libs:
