@@ -36,8 +36,8 @@ TOLERANCES = (
     # largest move measured across the native, sse42, wide16 and avx2 paths and the
     # AVX-512 machine that made the previous baseline (in parentheses)
     ("error_ratio_median", True, 0.01),            # (0.0038)
-    ("median_abs", True, 0.001),                   # m (0.00045)
-    ("p95_abs", True, 0.002),                      # m (0.00056)
+    ("median_abs", True, 0.001, 0.01),             # m (0.00045; 0.3 % of raw's 0.18 m)
+    ("p95_abs", True, 0.002, 0.05),                # m (0.00056; 2.5 % of 0.28 m at 320x180)
     ("risk_pixels/false_safe_rate", True, 0.05),   # (0.025)
     # per-obstacle rates of one case rest on 6-12 obstacles: one obstacle moves them by
     # 1/8-1/6 (measured 0.167), so a case catches two; the pooled rates over the suite's
