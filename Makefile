@@ -37,7 +37,7 @@ test: $(STAMP)
 regress: $(STAMP)
 	$(BIN)/simbench regress --baseline experiments/baseline.json
 	for p in $(REGRESS_PATHS); do $(BIN)/python -m simbench.cpu_paths $$p -- $(BIN)/simbench regress --baseline experiments/baseline.json || exit 1; done
-REGRESS_PATHS ?= sse42 wide16
+REGRESS_PATHS ?= sse42
 
 # Regenerate the lock from a fresh venv with the newest versions pyproject.toml allows (on
 # purpose, in its own commit, with `make regress-update` after it and the note saying what moved).

@@ -244,7 +244,10 @@ def cmd_regress(args) -> int:
         print(f"simbench: regress: {len(failed)} case(s) failed, no comparison and no baseline "
               "written: " + "; ".join(failed), file=sys.stderr)
         return 1
-    rules = regress.DEFAULT_RULES if stored is None else regress.rules_of(stored)
+    # an existing baseline's tolerances are the suite's own: --update keeps them
+    kept = stored if stored is not None else (
+        regress.read_baseline(baseline) if args.update and baseline.is_file() else None)
+    rules = regress.DEFAULT_RULES if kept is None else regress.rules_of(kept)
     now = regress.flatten(metrics, rules)
     made_by = provenance()
     if args.update:
@@ -261,6 +264,18 @@ def cmd_regress(args) -> int:
     print(f"{len(verdicts)} metrics: {len(bad)} regressed or missing, "
           f"{sum(v.verdict == 'better' for v in verdicts)} better")
     return 1 if bad else 0
+
+
+@_need("bench")
+def cmd_compare(args) -> int:
+    from simbench.bench.compare import compare, load_run, report
+    from simbench.io import write_json
+
+    result = compare(load_run(Path(args.run)), args.a, args.b, args.assessor)
+    print(report(result))
+    if args.json:
+        write_json(Path(args.json), result)
+    return 0
 
 
 @_need("render")
@@ -404,6 +419,13 @@ def build_parser() -> argparse.ArgumentParser:
     reg.add_argument("--workers", type=WORKERS, default=None)
     reg.add_argument("--out", default=None, help="keep the run here (default: a temp folder)")
     reg.set_defaults(func=cmd_regress)
+    cmp_ = sub.add_parser("compare", help="paired difference of two methods' verdicts in one run")
+    cmp_.add_argument("run", help="a sweep or regression run folder (or its metrics.json)")
+    cmp_.add_argument("a", help="method A (as named in the run; 'truth' is the true depth field)")
+    cmp_.add_argument("b", help="method B")
+    cmp_.add_argument("--assessor", default="top", help="the risk assessor (default top)")
+    cmp_.add_argument("--json", default=None, help="also write the comparison here")
+    cmp_.set_defaults(func=cmd_compare)
     ver = sub.add_parser("verify", help="check a dataset's files, hashes, headers and timestamps")
     ver.add_argument("dataset")
     ver.set_defaults(func=cmd_verify)

@@ -132,8 +132,10 @@ PAPER_SCAN = ScanParams(heave_range=0.0138, draft_change=0.0357, draft=0.065,
 6.5 cm, S_c 2; scans to 2.5 m, obstacles of at least 40 points."""
 
 
-def _cluster(xy: np.ndarray, mask: np.ndarray, p: ScanParams) -> np.ndarray:
-    """Cluster labels (0.., -1 = none) of the masked points on a top-down grid."""
+def cluster(xy: np.ndarray, mask: np.ndarray, p: ScanParams) -> np.ndarray:
+    """Cluster labels (0.., -1 = none) of the masked points on a top-down grid: xy (N, 2)
+    plan-view positions in P (m), mask (N,) the points to cluster; cells of ``p.cell`` m,
+    8-connected, out to ``p.max_range``; clusters under ``p.min_points`` points dropped."""
     n = int(np.ceil(p.max_range / p.cell))
     ij = np.floor(xy / p.cell).astype(np.int64) + n
     ij = np.clip(ij, 0, 2 * n - 1)
@@ -170,7 +172,7 @@ def _obstacles(points: np.ndarray, depth: np.ndarray, levels: np.ndarray,
 
 
 def _scan(name, points, depth, levels, mask, p, shape, surface_rules=False):
-    labels = _cluster(points[:, :2], mask, p)
+    labels = cluster(points[:, :2], mask, p)
     if surface_rules:
         height = -points[:, 2]
         keep = lambda k: ((p.surface_max_base is None  # noqa: E731

@@ -21,7 +21,8 @@ from simbench.bench.datasets.writer import FORMATS as DATASET_FORMATS
 from simbench.scenes.presets import ALIASES, PRESETS
 from simbench.errors import ConfigError
 
-from .registry import DEPTH_METHOD, HEAVE_ESTIMATOR, MATCHER, check_names, experiment_kind, load_object
+from .registry import (DEPTH_METHOD, HEAVE_ESTIMATOR, MATCHER, RISK_ASSESSOR, check_names,
+                       experiment_kind, load_object)
 
 DEFAULT_METHODS = ("raw", "eq5", "exact")
 """Depth methods scored when a config names none (entry-point names, DESIGN.md section 4)."""
@@ -285,6 +286,13 @@ class Sea(Frozen):
     tp_s: float = Field(1.5, gt=0.2, le=20.0)
 
 
+class ErrorCosts(Frozen):
+    """Cost per obstacle of each error in the verdict's headline (bench.chain.verdict)."""
+
+    false_safe: float = Field(5.0, ge=0.0, le=1e6, description="graded safer than true")
+    false_alarm: float = Field(1.0, ge=0.0, le=1e6, description="graded more dangerous than true")
+
+
 class SweepHeightPitch(ChainConfig, BenchmarkTops):
     """Camera height x pitch x sea state over flat obstacle tops: by default tops whose true
     depths straddle the risk thresholds (``scenes.layout.threshold_layout``, a third in each
@@ -296,6 +304,10 @@ class SweepHeightPitch(ChainConfig, BenchmarkTops):
     scenario: Literal["thresholds", "table2"] = "thresholds"
     tops_per_level: int = Field(3, ge=1, le=9, description="thresholds scenario: tops in each "
                                 "true level (DEADZONE / SEMISAFE / SAFE)")
+    assessors: tuple[str, ...] = Field(("paper", "top"), min_length=1,
+                                       description="risk assessors (simbench.risk_assessors) "
+                                       "each method's points go through")
+    costs: ErrorCosts = ErrorCosts()
     heights_m: tuple[float, ...] = Field((0.04, 0.085, 0.15, 0.30), min_length=1, max_length=32)
     pitches_deg: tuple[float, ...] = Field((0.0, 15.0, 30.0, 45.0), min_length=1, max_length=32)
     seas: tuple[Sea, ...] = Field((Sea(name="calm"), Sea(name="ripple", hs_m=0.01, tp_s=1.5)),
@@ -303,6 +315,11 @@ class SweepHeightPitch(ChainConfig, BenchmarkTops):
     time_s: float = Field(0.5, ge=0.0, le=600.0)
     resolution: MatchedResolution = (848, 480)
     spp: int = Field(4, ge=1, le=4096)
+
+    @field_validator("assessors")
+    @classmethod
+    def _assessors(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        return check_names(RISK_ASSESSOR, v)
 
     @model_validator(mode="after")
     def _check(self):

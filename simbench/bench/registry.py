@@ -6,7 +6,8 @@ the same groups in its pyproject, so built-ins and third-party code take one pat
 
 - ``simbench.matchers``: ``matcher(left, right) -> disparity``;
 - ``simbench.depth_methods``: ``method(points_w, rig, *, n_water, surface=None) -> points_w``;
-- ``simbench.heave_estimators``: ``estimator(acc, gyro, fs) -> float``.
+- ``simbench.heave_estimators``: ``estimator(acc, gyro, fs) -> float``;
+- ``simbench.risk_assessors``: ``assessor(points_p, *, params) -> Assessment``.
 
 Experiment kinds: ``EXPERIMENTS`` (kind -> config model, runner, whether it sweeps, what it
 writes), plus third-party kinds through the entry-point group ``simbench.experiments``
@@ -51,7 +52,12 @@ DEPTH_METHOD = Stage("methods", "simbench.depth_methods",
 HEAVE_ESTIMATOR = Stage("heave_estimators", "simbench.heave_estimators",
                         "estimator(acc, gyro, fs) -> float: (N, 3) specific force m/s^2 and "
                         "(N, 3) rad/s in the IMU frame, oldest first -> heave range, m")
-STAGES = (MATCHER, DEPTH_METHOD, HEAVE_ESTIMATOR)
+RISK_ASSESSOR = Stage("assessors", "simbench.risk_assessors",
+                     "assessor(points_p, *, params) -> Assessment: a depth method's corrected "
+                     "points (H, W, 3) in P, NaN where none, and ScanParams with the boat's "
+                     "estimated R_h and D_change -> detections with D_ob and level, and a "
+                     "(H, W) label image (simbench.algorithms.assessment)")
+STAGES = (MATCHER, DEPTH_METHOD, HEAVE_ESTIMATOR, RISK_ASSESSOR)
 
 
 def load_object(target: str, what: str = "target"):

@@ -81,26 +81,100 @@ ERRORS = {
 SEMISAFE, 2 SAFE): any wrong level, graded safer than true, graded more dangerous."""
 
 
-def obstacle_errors(run: dict, method: str, kind: str = "misgraded") -> dict[tuple, bool]:
-    """{(case hash, obstacle id): error} of ``method`` over a sweep run's metrics (the cases'
-    ``<method>.risk.graded``), with ``kind`` one of ERRORS. An obstacle the method left
-    ungraded (unseen) is graded SAFE, as the boat treats it. KeyError naming the method if a
-    case lacks it."""
-    if kind not in ERRORS:
-        raise ValueError(f"kind: must be one of {', '.join(ERRORS)}, got {kind!r}")
+def graded_obstacles(run: dict, method: str, where: tuple[str, ...] = ("risk",)) -> dict[tuple, tuple[int, int]]:
+    """{(case hash, obstacle id): (true level, predicted level)} of ``method`` over a sweep
+    run's metrics: the ``graded`` list found at ``<method>/<where...>`` in every case
+    (``("risk",)``, or ``("verdict", ASSESSOR)``). An obstacle left ungraded (-1, unseen)
+    is graded SAFE, as the boat treats it. KeyError naming the method if a case lacks it."""
     out = {}
     for h, case in run["cases"].items():
         try:
-            graded = case["metrics"][method]["risk"]["graded"]
+            entry = case["metrics"][method]
+            for key in where:
+                entry = entry[key]
+            graded = entry["graded"]
         except (KeyError, TypeError):
-            raise KeyError(f"method {method!r} has no graded obstacles in case {case.get('label', h)!r}") from None
+            raise KeyError(f"method {method!r} has no graded obstacles at {'/'.join(where)} in "
+                           f"case {case.get('label', h)!r}") from None
         for ob, true, pred in graded:
-            out[(h, ob)] = bool(ERRORS[kind](true, 2 if pred < 0 else pred))
+            out[(h, ob)] = (int(true), 2 if pred < 0 else int(pred))
     return out
 
 
-def paired_methods(run: dict, a: str, b: str, kind: str = "misgraded") -> Paired:
+def obstacle_errors(run: dict, method: str, kind: str = "misgraded",
+                    where: tuple[str, ...] = ("risk",)) -> dict[tuple, bool]:
+    """{(case hash, obstacle id): error} of ``method`` (``graded_obstacles``), with ``kind``
+    one of ERRORS."""
+    if kind not in ERRORS:
+        raise ValueError(f"kind: must be one of {', '.join(ERRORS)}, got {kind!r}")
+    return {k: bool(ERRORS[kind](t, p)) for k, (t, p) in graded_obstacles(run, method, where).items()}
+
+
+def paired_methods(run: dict, a: str, b: str, kind: str = "misgraded",
+                   where: tuple[str, ...] = ("risk",)) -> Paired:
     """McNemar's test of method ``a`` against ``b`` over every obstacle of a sweep run."""
-    ea, eb = obstacle_errors(run, a, kind), obstacle_errors(run, b, kind)
+    ea, eb = obstacle_errors(run, a, kind, where), obstacle_errors(run, b, kind, where)
     keys = sorted(set(ea) & set(eb))
     return paired([ea[k] for k in keys], [eb[k] for k in keys])
+
+
+@dataclass(frozen=True)
+class PairedCost:
+    """A paired comparison of two methods' cost on the same items (obstacles or cases).
+
+    n: items; cost_a / cost_b: mean cost per item; difference: cost_a - cost_b;
+    interval: 95 % bootstrap (percentile) interval of the difference over items;
+    p_greater: one-sided p of 'A costs more than B' (sign-flip permutation test of the
+    per-obstacle differences; 1.0 if they are all 0).
+    """
+
+    n: int
+    cost_a: float
+    cost_b: float
+    difference: float
+    interval: tuple[float, float]
+    p_greater: float
+
+
+def obstacle_costs(graded: dict[tuple, tuple[int, int]], costs: dict[str, float]) -> dict[tuple, float]:
+    """{obstacle: cost}: costs['false_safe'] if graded safer than true, costs['false_alarm']
+    if graded more dangerous, else 0."""
+    return {k: costs["false_safe"] if p > t else costs["false_alarm"] if p < t else 0.0
+            for k, (t, p) in graded.items()}
+
+
+def case_costs(run: dict, method: str, where: tuple[str, ...], costs: dict[str, float]) -> dict[str, float]:
+    """{case hash: cost} of ``method``: costs['false_safe'] per obstacle graded safer than
+    true plus costs['false_alarm'] per obstacle graded more dangerous and per false detection,
+    from the verdict at ``<method>/<where...>`` of each case (a case is the independent unit:
+    its obstacles share one frame, one sea and one layout)."""
+    out = {}
+    for h, case in run["cases"].items():
+        v = case["metrics"][method]
+        for key in where:
+            v = v[key]
+        out[h] = costs["false_safe"] * v["false_safe"] + costs["false_alarm"] * (
+            v["false_alarm"] + v["false_detections"])
+    return out
+
+
+def paired_cost(ca: dict[tuple, float], cb: dict[tuple, float], seed: int = 0,
+                resamples: int = 10000) -> PairedCost:
+    """The paired cost difference of A and B over the items both have (obstacles, or cases
+    from ``case_costs``), seeded."""
+    keys = sorted(set(ca) & set(cb))
+    d = np.array([ca[k] - cb[k] for k in keys], float)
+    n = d.size
+    if n == 0:
+        return PairedCost(0, 0.0, 0.0, 0.0, (0.0, 0.0), 1.0)
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0xC057]))
+    boot = d[rng.integers(0, n, (resamples, n))].mean(axis=1)
+    lo, hi = np.percentile(boot, [2.5, 97.5])
+    nonzero = d[d != 0]
+    if nonzero.size == 0:
+        p = 1.0
+    else:
+        signs = rng.choice((-1.0, 1.0), (resamples, nonzero.size))
+        p = float((1 + np.sum((signs * np.abs(nonzero)).sum(axis=1) >= nonzero.sum())) / (resamples + 1))
+    return PairedCost(n, float(np.mean([ca[k] for k in keys])), float(np.mean([cb[k] for k in keys])),
+                      float(d.mean()), (float(lo), float(hi)), p)

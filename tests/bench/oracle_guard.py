@@ -12,7 +12,7 @@ depth methods, heave estimators) is wrapped: it raises ``OracleLeak`` if an argu
 array on a rig / camera it was given, is marked or is a view of a truth buffer, if a rig it
 gets sits at a true camera pose (centre within 1 nm, rotation within 1e-9), or if it gets a
 non-None ``surface``. Only ``pipeline.oracle_depth`` (the method named ``exact+true_pose``)
-may.
+and ``pipeline.oracle_assessments`` (``truth`` through the risk assessors) may.
 """
 
 from __future__ import annotations
@@ -147,18 +147,24 @@ def install(monkeypatch) -> Guard:
         return guarded
 
     monkeypatch.setattr(registry, "load_object", guarded_load)
-    oracle = pipeline.oracle_depth
+    for name in ORACLES:
+        oracle = getattr(pipeline, name)
 
-    def marked_oracle(*args, **kwargs):
-        guard.oracle_depth += 1
-        try:
-            return oracle(*args, **kwargs)
-        finally:
-            guard.oracle_depth -= 1
+        def marked_oracle(*args, _oracle=oracle, **kwargs):
+            guard.oracle_depth += 1
+            try:
+                return _oracle(*args, **kwargs)
+            finally:
+                guard.oracle_depth -= 1
 
-    for module in _importers("oracle_depth", oracle):
-        monkeypatch.setattr(module, "oracle_depth", marked_oracle)
+        for module in _importers(name, oracle):
+            monkeypatch.setattr(module, name, marked_oracle)
     return guard
+
+
+ORACLES = ("oracle_depth", "oracle_assessments")
+"""The bench's named oracles: ``exact+true_pose`` and the true depth field through the
+assessors (``truth``); only these may hand truth to a registered algorithm."""
 
 
 def _importers(name: str, obj) -> list:

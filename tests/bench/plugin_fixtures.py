@@ -60,6 +60,29 @@ def exact_deep_10pct(points_w, rig, *, n_water, surface=None):
     return _exact_scaled(points_w, rig, n_water, 1.1)
 
 
+def exact_deep_20pct(points_w, rig, *, n_water, surface=None):
+    """The exact inverse, then every underwater depth x 1.2 (biased deep)."""
+    return _exact_scaled(points_w, rig, n_water, 1.2)
+
+
+def exact_paraxial_shallow(points_w, rig, *, n_water, surface=None):
+    """The exact inverse, then every underwater depth / 1.333 (the apparent depth's paraxial
+    shallowing applied twice)."""
+    return _exact_scaled(points_w, rig, n_water, 1 / 1.333)
+
+
+def eq5_n130(points_w, rig, *, n_water, surface=None):
+    """Eq. 5 with a wrong refractive index n = 1.30."""
+    from simbench.algorithms.depth_methods import eq5
+
+    return eq5(points_w, rig, n_water=1.30)
+
+
+def constant_2mm(acc, gyro, fs):
+    """A heave 'estimator' that ignores the IMU: always 2 mm (a naive reference)."""
+    return 0.002
+
+
 SEEN = []
 """What ``recording_method`` was given: (left camera centre in its W, rotation, surface)."""
 

@@ -10,7 +10,7 @@ test (see oracle_guard's docstring); the tests also check what a recording plug-
 import numpy as np
 import pytest
 
-from simbench.algorithms.camera import mounted_rig
+from simbench.algorithms.camera import StereoRig, mounted_rig
 from simbench.bench.chain.pipeline import Chain
 
 from ..render.conftest import need_mitsuba
@@ -155,3 +155,26 @@ def test_the_guard_catches_an_estimator_given_the_true_motion(guard):
     with pytest.raises(oracle_guard.OracleLeak, match="heave_estimators"):
         fn(run.trajectory.acceleration, run.trajectory.acceleration, 1000.0)
     fn(run.streams.accel.values, run.streams.gyro.values, run.streams.accel.rate_hz)  # clean
+
+
+def test_assessors_see_method_points_and_only_the_truth_oracle_gets_truth(tmp_path, guard):
+    """A sweep case sends every method's points through the registered assessors under the
+    guard (no leak); the true depth field reaches them only through
+    ``pipeline.oracle_assessments``; an assessor handed the rendered truth directly fails."""
+    need_mitsuba()
+    from simbench.algorithms.detection import PAPER_SCAN
+    from simbench.bench.chain import frames
+    from simbench.bench.config import parse_experiment
+    from simbench.bench.registry import RISK_ASSESSOR, resolve
+    from simbench.bench.runner import run_experiment
+    from simbench.scenes.layout import threshold_layout
+
+    cfg = parse_experiment({"kind": "sweep_height_pitch", "heights_m": [0.085], "pitches_deg": [25.0],
+                            "seas": [{"name": "calm"}], "resolution": [212, 120],
+                            "matcher": "sgbm", "methods": ["exact"]})
+    run_experiment(cfg, tmp_path / "run", workers=1)
+    assert guard.calls.get("assessors", 0) >= 2  # exact through paper and top
+    rig = StereoRig.d435i(0.085, np.radians(25), resolution=(160, 90))
+    frame = frames.render_frame(threshold_layout(0.11, 0.18), rig, None, 0.0, 1, 0)
+    with pytest.raises(oracle_guard.OracleLeak, match="assessors"):
+        resolve(RISK_ASSESSOR, "top")(frame.truth.true_points, params=PAPER_SCAN)

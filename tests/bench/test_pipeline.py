@@ -67,3 +67,25 @@ def test_table2_sim_small(tmp_path):
     assert summary["average_ratio"]["exact"] < summary["average_ratio"]["raw"] / 5
     assert (tmp_path / "tables" / "table2_sim.md").is_file()
     assert (tmp_path / "figures" / "table2_sim.png").is_file()
+
+
+def test_table2_reports_a_benchmark_a_method_missed_as_failed(tmp_path):
+    """A matcher that finds a top in one wave phase of three (StereoBM on the 38 cm top: NaN,
+    NaN, 2.32 m) has FAILED that benchmark: its ratio cell says so, its average runs over
+    the other benchmarks and says over how many; it is never silently dropped."""
+    from simbench.bench.experiments.table2_sim import Table2Samples, Table2Setup, write_table2_sim
+
+    setup = Table2Setup(depths=(0.29, 0.38), ranges=(0.5, 0.6), bearings=(-0.2, 0.2), times=(0, 1, 2),
+                        chain=Chain("sgbm", ("raw", "exact")))
+    nan = np.nan
+    samples = Table2Samples(
+        depths=np.array([0.29, 0.38]),
+        samples={"raw": np.array([[0.07, 0.07, 0.07], [0.10, 0.10, 0.10]]),
+                 "exact": np.array([[0.29, 0.30, 0.28], [nan, nan, 2.32]])},
+        pixels=np.array([[100.0, 100.0, 100.0], [100.0, 100.0, 100.0]]), variant="test")
+    summary = write_table2_sim(tmp_path, samples, setup)
+    assert summary["benchmarks_failed_cm"] == {"raw": [], "exact": [38.0]}
+    assert summary["benchmarks_averaged"] == {"raw": 2, "exact": 1}
+    assert summary["average_ratio"]["exact"] == pytest.approx(0.0)  # 29 cm only: mean 29 cm
+    md = (tmp_path / "tables" / "table2_sim.md").read_text()
+    assert "failed" in md and "FAILED: 38 cm" in md and "over 1 of 2 benchmarks" in md

@@ -134,3 +134,25 @@ def test_regress_catches_a_dropped_zero_mean_step_in_algorithm1(tmp_path, monkey
     # variants happen to score better without the step (0.57 -> 0.48 debiased) on this
     # 3 mm sea, which is why the suite scores every estimator, not one
     assert any("/heave/algorithm1_online/" in m for m in bad)
+
+
+def test_update_keeps_the_suites_own_tolerances(tmp_path):
+    """A suite's baseline may widen a family (one small case: one detection is 1 / frame);
+    ``--update`` rewrites the metrics and keeps that block."""
+    need_mitsuba()
+    import json
+
+    from simbench.cli import main
+
+    exp = tmp_path / "regression.toml"
+    exp.write_text('kind = "regression"\nheights_m = [0.085]\npitches_deg = [30.0]\n'
+                   'seas = [{name = "calm"}]\nresolution = [212, 120]\nmatcher = "sgbm"\n'
+                   'methods = ["exact"]\n[motion]\npresets = []\n')
+    assert main(["regress", "--experiment", str(exp), "--update", "--workers", "1"]) == 0
+    doc = json.loads((tmp_path / "baseline.json").read_text())
+    doc["tolerances"]["pooled_cost"]["abs"] = 0.5
+    (tmp_path / "baseline.json").write_text(json.dumps(doc))
+    assert main(["regress", "--experiment", str(exp), "--update", "--workers", "1"]) == 0
+    again = json.loads((tmp_path / "baseline.json").read_text())
+    assert again["tolerances"]["pooled_cost"]["abs"] == 0.5
+    assert any(k.endswith("/verdict/top/pooled_cost") for k in again["metrics"])

@@ -172,3 +172,24 @@ def test_the_pool_preset_stays_in_the_pool_and_the_harbor_one_sails_at_the_paper
     sway = -s * harbor.velocity[:, 0] + c * harbor.velocity[:, 1]
     assert surge[-10000:].mean() == pytest.approx(0.1351, rel=0.03)
     assert 0.03 < sway[-10000:].mean() < 0.08
+
+
+def test_a_constant_heave_estimator_has_no_skill_and_is_marked(tmp_path):
+    """On harbor-v2 a constant 2 mm beats Algorithm 1's median relative error, but not the
+    naive reference that always says the run's mean true range (about 2 mm over 1 s windows,
+    where the two nearly coincide): its skill there is about 0 or below (measured 0.09,
+    -0.17, -1.18 at 1, 2, 4 s), and it is marked as not beating its references."""
+    from simbench.bench.motion import heave_score
+    from simbench.bench.motion.simulate import simulate
+    from simbench.scenes.presets import get_preset
+
+    run = simulate(get_preset("harbor"), 20.0, 0)
+    for w in heave_score.WINDOWS_S:
+        s = heave_score.series(run, "tests.bench.plugin_fixtures:constant_2mm", w, False).stats()
+        assert s["skill_vs_mean_true"] < 0.15
+        assert s["beats_references"] is (s["skill_vs_mean_true"] > 0)
+        assert s["skill_vs_zero"] == pytest.approx(1 - s["median_relative_error"])
+        if w >= 2.0:
+            assert s["beats_references"] is False
+    good = heave_score.series(run, "algorithm1_online", 4.0, True).stats()
+    assert good["skill_vs_zero"] > 0

@@ -42,6 +42,14 @@ def test_demo_end_to_end(tmp_path):
         assert f["draft_excursion_true"] > f["draft_change_true"] - 0.005
         assert f["heave_range_est"] < 0.02 and f["heave_range_true"] > 0
     assert (tmp_path / "report.md").is_file() and (tmp_path / "tables/demo.md").is_file()
+    # the verdict: the true depth field with the true motion, through the top assessor, grades
+    # no obstacle safer than it is; every rate carries its interval
+    truth = metrics["verdict"]["truth"]["top"]
+    assert truth["obstacles"] >= 6 and truth["false_safe"] == 0
+    for by_assessor in metrics["verdict"].values():
+        for h in by_assessor.values():
+            assert h["false_safe_ci"][0] <= (h["false_safe_rate"] or 0) <= h["false_safe_ci"][1]
+    assert "false-safe % [95 % CI]" in (tmp_path / "tables/demo_verdict.md").read_text()
 
 
 def test_sweep_on_a_dask_cluster_matches_the_local_run(tmp_path):

@@ -17,7 +17,7 @@ from simbench.algorithms import N_WATER
 from simbench.algorithms.camera import StereoRig, to_paper_frame
 from simbench.algorithms.detection import ScanParams, Scans, scan
 from simbench.algorithms.stereo import depth_from_disparity, horizontal_texture
-from simbench.bench.registry import DEPTH_METHOD, MATCHER, identities, resolve
+from simbench.bench.registry import DEPTH_METHOD, MATCHER, RISK_ASSESSOR, identities, resolve
 
 
 @dataclass(frozen=True)
@@ -118,6 +118,28 @@ def scans_for(c: Corrected, rig: StereoRig, method: str, params: ScanParams) -> 
     texture rule measured on the left image."""
     return scan(c.raw_points_p, rig.height, rectified_depth=c.depth[method], params=params,
                 texture=horizontal_texture(c.left, params.texture_window))
+
+
+def assessments(c: Corrected, rig: StereoRig, assessors, params: ScanParams) -> dict[str, dict]:
+    """{method: {assessor: Assessment}}: every method's corrected points (in P, as the rig
+    the boat knows places them) through every risk assessor, with ``params``' R_h, D_change."""
+    fns = {a: resolve(RISK_ASSESSOR, a) for a in assessors}
+    return {m: {a: fn(to_paper_frame(p, rig), params=params) for a, fn in fns.items()}
+            for m, p in c.points_w.items()}
+
+
+TRUTH = "truth"
+"""The true depth field as a method: the simulator's true points on every pixel the truth
+holds (not only where the matcher matched), through each assessor. A bound on what a perfect depth method gets, reported beside
+the methods, never instead of them (an oracle, like ORACLE)."""
+
+
+def oracle_assessments(true_points_w: np.ndarray, valid: np.ndarray, rig: StereoRig, assessors,
+                       params: ScanParams) -> dict:
+    """{assessor: Assessment} of TRUTH (see there): ``true_points_w`` (H, W, 3) in W kept
+    where ``valid``."""
+    pts = np.where(valid[..., None], np.asarray(true_points_w, float), np.nan)
+    return {a: resolve(RISK_ASSESSOR, a)(to_paper_frame(pts, rig), params=params) for a in assessors}
 
 
 ORACLE = "exact+true_pose"

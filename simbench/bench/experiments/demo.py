@@ -27,8 +27,9 @@ from simbench.algorithms.heave import estimate
 from simbench.bench.chain import scans as fig11
 from simbench.bench.chain.frames import render_frame
 from simbench.algorithms.camera import to_paper_frame
-from simbench.bench.chain.pipeline import (ORACLE, Chain, error_stats, oracle_depth, process,
-                                           scans_for)
+from simbench.bench.chain.pipeline import (ORACLE, TRUTH, Chain, assessments, error_stats,
+                                           oracle_assessments, oracle_depth, process, scans_for)
+from simbench.bench.chain.verdict import associate, headline, judged_obstacles, verdict
 from simbench.bench.chain.scoring import (confusion, obstacle_confusion, predicted_obstacle_levels,
                                           true_obstacle_levels)
 from simbench.bench.config import DEFAULT_METHODS
@@ -114,6 +115,14 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
                 d, frame.truth.object_ids, under, levels, params))
             entry["risk_pixels"][meth] = confusion(true_p[under], d[under], fig11.PAPER_SCAN)
             entry["depth"][meth] = error_stats(d[under], true_p[under])
+        # the verdict: each method's points through each assessor with the IMU's R_h and
+        # D_change; the true depth field (TRUTH) with the true dynamic draft: a perfect boat
+        judged = judged_obstacles(layout, frame.truth.object_ids, true_rig, truth_params)
+        graded = assessments(c, rig, ASSESSORS, params)
+        graded[TRUTH] = oracle_assessments(frame.truth.true_points, frame.truth.valid, true_rig,
+                                           ASSESSORS, truth_params)
+        entry["verdict"] = {m: {a: verdict(judged, *associate(got, frame.truth.object_ids, judged))
+                                for a, got in by.items()} for m, by in graded.items()}
         for meth in chain.methods:
             scans = scans_for(c, rig, meth, params)
             entry["scans"][meth] = {s: v.__dict__ for s, v in
@@ -125,7 +134,8 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
         frames.append(entry)
         rows.append(_row(entry))
     _tables(out, rows, (*chain.methods, ORACLE), chain.methods)
-    metrics = {"preset": preset.name, "seed": seed, "frames": frames}
+    metrics_verdict = _verdict_table(out, frames, preset, resolution, chain)
+    metrics = {"preset": preset.name, "seed": seed, "frames": frames, "verdict": metrics_verdict}
     _report(out, preset, seed)
     write_json(out / "metrics.json", metrics)
     return metrics
@@ -176,6 +186,38 @@ def _tables(out: Path, rows, scored, methods) -> None:
                 "its true level (top depth against the true dynamic draft): false-safe = graded "
                 "safer, false-alarm = graded more dangerous; each method's rectified scan against "
                 "the truly dangerous obstacles.")
+
+
+ASSESSORS = ("paper", "top")
+"""The risk assessors the demo grades every method through."""
+
+
+def _verdict_table(out: Path, frames: list, preset, resolution, chain: Chain) -> dict:
+    """tables/demo_verdict: per method and assessor the headline pooled over the frames,
+    every rate with its 95 % Wilson interval; returns the pooled headlines."""
+    pooled, rows = {}, []
+    for m in frames[0]["verdict"]:
+        for a in frames[0]["verdict"][m]:
+            got = [f["verdict"][m][a] for f in frames]
+            h = headline(sum(np.asarray(g["matrix"]) for g in got),
+                         sum(g["false_detections"] for g in got), len(got))
+            pooled.setdefault(m, {})[a] = h
+            pct = lambda r, ci: "-" if r is None else f"{100 * r:.0f} [{100 * ci[0]:.0f}-{100 * ci[1]:.0f}]"  # noqa: E731
+            rows.append([m, a, h["obstacles"], pct(h["false_safe_rate"], h["false_safe_ci"]),
+                         pct(h["false_alarm_rate"], h["false_alarm_ci"]),
+                         round(h["false_detections_per_frame"], 2),
+                         "-" if h["cost"] is None else round(h["cost"], 3)])
+    write_table(out, "demo_verdict",
+                ["method", "assessor", "obstacles", "false-safe % [95 % CI]",
+                 "false-alarm % [95 % CI]", "false detections / frame", "cost / obstacle"], rows,
+                f"**The verdict per obstacle** ({preset.name}, {len(frames)} frames, "
+                f"{resolution[0]}x{resolution[1]}, {chain.matcher}): each method's points through "
+                "each risk assessor with the IMU's R_h and D_change; the judge matches detections "
+                "to the true obstacles by the truth's ids (an obstacle no detection matches counts "
+                "as graded SAFE); true level: the top's true depth against the true dynamic draft. "
+                f"{TRUTH}: the true depth field with the true motion (a perfect boat). Cost: 5 per "
+                "false-safe, 1 per false alarm or false detection, per obstacle. Intervals: Wilson.")
+    return pooled
 
 
 def _report(out: Path, preset, seed: int) -> None:

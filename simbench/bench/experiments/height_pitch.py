@@ -15,7 +15,11 @@ or the paper's Table II benchmarks), runs the chain and scores it (DESIGN.md sec
   safer than true) and the false-alarm rate (graded more dangerous); the per-pixel
   confusion is kept as ``risk_pixels``;
 - precision and recall of each scan (the rectified scan fed by each method) against the
-  truly dangerous tops.
+  truly dangerous tops;
+- the verdict (``verdict``, ``chain.verdict``): each method's points through each
+  configured risk assessor, its detections associated with the true obstacles by the judge,
+  two-sided per obstacle with intervals and the cost headline; ``truth`` (the true points on
+  the matched pixels) through the same assessors beside the methods.
 """
 
 from __future__ import annotations
@@ -27,7 +31,9 @@ import numpy as np
 from simbench.algorithms import N_WATER
 from simbench.algorithms.camera import StereoRig, to_paper_frame
 from simbench.bench.chain.frames import jonswap_sea, render_frame, top_masks, top_medians
-from simbench.bench.chain.pipeline import Chain, error_stats, process, scans_for
+from simbench.bench.chain.pipeline import (TRUTH, Chain, assessments, error_stats, oracle_assessments,
+                                           process, scans_for)
+from simbench.bench.chain.verdict import associate, judged_obstacles, verdict
 from simbench.bench.chain.scans import PAPER_SCAN, expected, score_scans
 from simbench.bench.config import SurfaceRule
 from simbench.algorithms.risk import depth_thresholds
@@ -44,7 +50,7 @@ def _layout(cfg: dict):
     if cfg["scenario"] == "thresholds":
         dead, safe = depth_thresholds(PAPER_SCAN.heave_range, PAPER_SCAN.draft_change,
                                       PAPER_SCAN.draft, PAPER_SCAN.safety_coefficient)
-        return threshold_layout(dead, safe, cfg["seed"], cfg["tops_per_level"],
+        return threshold_layout(dead, safe, cfg["layout_seed"], cfg["tops_per_level"],
                                 seabed_depth=b["seabed_depth_m"], top_size=b["top_size_m"])
     return benchmark_layout(np.array(b["depths_m"]), np.array(b["ranges_m"]),
                             np.array(b["bearings_rad"]), top_size=b["top_size_m"],
@@ -75,6 +81,13 @@ def run_case(cfg: dict, case_dir: Path) -> dict:
            "valid_fraction": float((under & c.matched).sum() / max(under.sum(), 1))}
     levels = true_obstacle_levels(layout, PAPER_SCAN)
     out["true_levels"] = [int(np.sum(np.array(list(levels.values())) == k)) for k in range(3)]
+    out["top_depths_m"] = {str(o.obj_id): float(-o.top_z) for o in layout.obstacles if o.bottom_z < 0}
+    # the shallowest true depth the camera sees of each obstacle (its top, unless hidden)
+    seen_p = to_paper_frame(t.true_points, rig)[..., 2]
+    out["seen_top_depths_m"] = {
+        str(k): float(np.min(seen_p[(t.object_ids == k) & t.valid]))
+        for k in (o.obj_id for o in layout.obstacles if o.bottom_z < 0)
+        if np.any((t.object_ids == k) & t.valid)}
     for m in chain.methods:
         ratios = [abs(v - truth[k]) / truth[k] for k, v in medians[m].items() if np.isfinite(v)]
         predicted = predicted_obstacle_levels(c.depth[m], t.object_ids, under, levels, PAPER_SCAN)
@@ -83,6 +96,14 @@ def run_case(cfg: dict, case_dir: Path) -> dict:
                   "pixels": error_stats(c.depth[m][under], true_p[under]),
                   "risk": obstacle_confusion(levels, predicted),
                   "risk_pixels": confusion(true_p[under], c.depth[m][under], PAPER_SCAN)}
+    judged = judged_obstacles(layout, t.object_ids, rig, PAPER_SCAN)
+    costs = dict(cfg["costs"])
+    graded = assessments(c, rig, cfg["assessors"], PAPER_SCAN)
+    graded[TRUTH] = oracle_assessments(t.true_points, t.valid, rig, cfg["assessors"], PAPER_SCAN)
+    for m, by_assessor in graded.items():
+        out.setdefault(m, {})["verdict"] = {
+            a: verdict(judged, *associate(got, t.object_ids, judged), costs)
+            for a, got in by_assessor.items()}
     want = expected(layout, PAPER_SCAN, t.object_ids)
     params = SurfaceRule(**cfg["surface"]).params(PAPER_SCAN)
     out["scans"] = {m: {k: {"precision": v.precision, "recall": v.recall,

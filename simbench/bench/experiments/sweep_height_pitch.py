@@ -9,24 +9,33 @@ from pathlib import Path
 import numpy as np
 
 from simbench.bench.chain.pipeline import Chain
+from simbench.bench.registry import RISK_ASSESSOR, identities
 from simbench.bench.experiments.height_pitch import TASK
 from simbench.io import save_figure, write_table
 from simbench.bench.sweep.cases import Case, run_cases
 
 
+def layout_seed(seed: int, index: int) -> int:
+    """The obstacle layout's seed of case ``index``: each case draws its own tops (a verdict
+    pooled over cases then rests on distinct obstacles, not one layout seen again)."""
+    return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
+
+
 def cases(cfg) -> list[Case]:
     """One resolved case per (sea, height, pitch), in that order."""
     bench = cfg.benchmarks_si()
-    code = Chain.of(cfg).identities()
+    code = Chain.of(cfg).identities() | {"assessors": identities(RISK_ASSESSOR, cfg.assessors)}
     out = []
     for sea in cfg.seas:
         for h in cfg.heights_m:
             for p in cfg.pitches_deg:
                 conf = {"height_m": h, "pitch_deg": p, "sea": sea.model_dump(), "seed": cfg.seed,
+                        "layout_seed": layout_seed(cfg.seed, len(out)),
                         "time_s": cfg.time_s, "resolution": list(cfg.resolution), "spp": cfg.spp,
                         "matcher": cfg.matcher, "methods": list(cfg.methods), "benchmarks": bench,
                         "scenario": cfg.scenario, "tops_per_level": cfg.tops_per_level,
-                        "surface": cfg.surface.model_dump(), "code": code}
+                        "surface": cfg.surface.model_dump(), "assessors": list(cfg.assessors),
+                        "costs": cfg.costs.model_dump(), "code": code}
                 out.append(Case(conf, f"{sea.name} h={h * 100:g}cm pitch={p:g}deg"))
     return out
 

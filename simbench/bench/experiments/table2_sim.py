@@ -128,19 +128,29 @@ def write_table2_sim(out_dir, samples: Table2Samples, setup: Table2Setup) -> dic
         for name in methods:
             mean, std, ratio = cols[name]
             row += [round(v, 2) for v in samples.samples[name][i] * 100]
-            row += [round(mean[i], 2), round(std[i], 2), round(100 * ratio[i], 2)]
+            row += [round(mean[i], 2), round(std[i], 2),
+                    round(100 * ratio[i], 2) if np.isfinite(ratio[i]) else "failed"]
         paper = i < len(pd.BENCHMARK_CM) and abs(pd.BENCHMARK_CM[i] - b) < 1e-6
         row += [pd.TABLE2_RAW_MEAN_CM[i] if paper else "", pd.TABLE2_RECT_MEAN_CM[i] if paper else ""]
         rows.append(row)
     sampled = np.isfinite(samples.pixels) & (samples.pixels >= MIN_TOP_PIXELS)
     missing = [f"{b:g}" for b, ok in zip(truth_cm, sampled.any(axis=1)) if not ok]
-    avg = {name: float(np.nanmean(cols[name][2])) for name in cols}
-    rows.append(["Average"] + sum(([""] * (n_times + 2) + [round(100 * avg[n], 2)]
-                                   for n in methods), []) + ["", ""])
+    # a benchmark a method could not measure in every wave phase is FAILED for that method
+    # (its mean has a NaN sample): reported as failed, never averaged away
+    failed = {n: [float(round(b, 6)) for b, r in zip(truth_cm, cols[n][2]) if not np.isfinite(r)]
+              for n in methods}
+    averaged = {n: int(np.isfinite(cols[n][2]).sum()) for n in methods}
+    avg = {n: float(np.mean(cols[n][2][np.isfinite(cols[n][2])])) if averaged[n] else None
+           for n in methods}
+    pct = lambda v: "failed" if v is None else round(100 * v, 2)  # noqa: E731
+    rows.append(["Average"] + sum(([""] * (n_times + 2) + [pct(avg[n])] for n in methods), [])
+                + ["", ""])
     caption = (f"**Table II from rendered stereo** (cm; camera {setup.height * 100:.1f} cm, pitch "
                f"{np.degrees(setup.pitch):.0f} deg, sea Hs {setup.hs * 100:.1f} cm, matcher "
                f"{setup.chain.matcher}, {samples.variant}). Average error ratio: "
-               + ", ".join(f"{n} {100 * avg[n]:.2f} %" for n in methods)
+               + ", ".join(f"{n} {pct(avg[n])} % over {averaged[n]} of {len(truth_cm)} benchmarks"
+                           + (f" (FAILED: {', '.join(f'{b:g}' for b in failed[n])} cm)" if failed[n] else "")
+                           for n in methods)
                + " (paper: 74.38 % raw, 11.91 % rectified from its table). Samples are medians "
                "over each top's matched interior pixels, one per wave phase."
                + (f" **Not in the average (no top pixels matched): {', '.join(missing)} cm.**"
@@ -148,7 +158,8 @@ def write_table2_sim(out_dir, samples: Table2Samples, setup: Table2Setup) -> dic
     write_table(out_dir, "table2_sim", header, rows, caption)
     _figure(out_dir, truth_cm, cols, setup, save_figure)
     return {"average_ratio": avg, "pixels_min": float(np.nanmin(samples.pixels)),
-            "benchmarks_missing_cm": [float(m) for m in missing]}
+            "benchmarks_missing_cm": [float(m) for m in missing],
+            "benchmarks_failed_cm": failed, "benchmarks_averaged": averaged}
 
 
 def _figure(out_dir, truth_cm, cols, setup: Table2Setup, save_figure):

@@ -38,20 +38,34 @@ class HeaveSeries:
         """Against the full truth: bias, MAE (m), MAE relative to the mean true range, the
         median of |e| / truth per window, mean true range, count; ``band_*``: the same median
         and bias against the wave-band truth. All None (n = 0) when the run is shorter than
-        the window."""
+        the window.
+
+        Skill against two naive references, 1 - median relative error / the reference's:
+        ``skill_vs_zero`` (an estimator that always says 0: relative error 1) and
+        ``skill_vs_mean_true`` (one that always says this run's mean true range, a constant
+        no boat knows beforehand); ``beats_references``: both skills > 0. A constant
+        estimator scores about 0 or below on the second."""
         e = self.estimated - self.true
         if not e.size:
             return {"bias_m": None, "mae_m": None, "relative_error": None, "median_relative_error": None,
-                    "mean_true_m": None, "band_bias_m": None, "band_median_relative_error": None, "n": 0}
+                    "mean_true_m": None, "band_bias_m": None, "band_median_relative_error": None,
+                    "skill_vs_zero": None, "skill_vs_mean_true": None, "beats_references": None, "n": 0}
         mean_true = float(np.mean(self.true))
         eb = self.estimated - self.true_band
         with np.errstate(divide="ignore", invalid="ignore"):
             rel, rel_band = np.abs(e) / self.true, np.abs(eb) / self.true_band
+            ref_mean = np.abs(mean_true - self.true) / self.true
+        med, med_ref = _median(rel), _median(ref_mean)
+        skill_zero = None if med is None else 1.0 - med
+        skill_mean = None if med is None or not med_ref else 1.0 - med / med_ref
         return {"bias_m": float(np.mean(e)), "mae_m": float(np.mean(np.abs(e))),
                 "relative_error": float(np.mean(np.abs(e)) / mean_true) if mean_true > 0 else None,
-                "median_relative_error": _median(rel), "mean_true_m": mean_true,
+                "median_relative_error": med, "mean_true_m": mean_true,
                 "band_bias_m": float(np.nanmean(eb)) if np.isfinite(eb).any() else None,
-                "band_median_relative_error": _median(rel_band), "n": int(e.size)}
+                "band_median_relative_error": _median(rel_band),
+                "skill_vs_zero": skill_zero, "skill_vs_mean_true": skill_mean,
+                "beats_references": None if skill_mean is None else bool(skill_zero > 0 and skill_mean > 0),
+                "n": int(e.size)}
 
 
 def _median(x: np.ndarray) -> float | None:

@@ -183,13 +183,18 @@ def run_simulation(preset: Preset, duration_s: float, out_dir: Path | str, seed:
     estimators = tuple(estimators or DEFAULT_HEAVE_ESTIMATORS)
     rows = heave_score.score(run, estimators)
     keys = ["estimator", "imu", "window_s", "bias_m", "mae_m", "relative_error",
-            "median_relative_error", "band_median_relative_error", "mean_true_m"]
-    write_table(out, f"heave_{preset.name}", keys,
-                [[r[k] if not isinstance(r[k], float) else round(r[k], 5) for k in keys] for r in rows],
+            "median_relative_error", "band_median_relative_error", "mean_true_m",
+            "skill_vs_zero", "skill_vs_mean_true"]
+    mark = lambda r: "" if r["beats_references"] is None else ("yes" if r["beats_references"] else "NO")  # noqa: E731
+    write_table(out, f"heave_{preset.name}", keys + ["beats references"],
+                [[r[k] if not isinstance(r[k], float) else round(r[k], 5) for k in keys] + [mark(r)]
+                 for r in rows],
                 f"**Heave estimators against the true heave range, {preset.name}** (m; the true "
                 "range is the centre of flotation's vertical displacement over the same analysis "
                 "window, in full and band-passed to the sea's wave band; relative errors are "
-                "|estimate - truth| / truth).")
+                "|estimate - truth| / truth). Skill = 1 - median relative error / a naive "
+                "reference's: always 0, and always this run's mean true range; NO marks an "
+                "estimator that does not beat both.")
     heave_score.figure(out / "figures" / f"heave_{preset.name}.png", [run], estimators)
     metrics = {"preset": preset.name, "duration_s": duration_s, "seed": seed,
                "table3": t3.rows, "table3_displacement": disp, "heave": rows,

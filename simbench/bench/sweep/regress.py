@@ -32,26 +32,28 @@ TOLERANCES = (
     ("band_median_relative_error", True, 0.02, 0.01),
     ("median_relative_error", True, 0.02, 0.01),
     # rendered cases: the renders' last bits move with the CPU (Embree, Dr.Jit's vector
-    # width), which moves the matcher's pixels near edges. Each tolerance is about twice the
-    # largest move measured across the native, sse42, wide16 and avx2 paths and the
-    # AVX-512 machine that made the previous baseline (in parentheses)
-    ("error_ratio_median", True, 0.01),            # (0.0038)
-    ("median_abs", True, 0.001, 0.01),             # m (0.00045; 0.3 % of raw's 0.18 m)
-    ("p95_abs", True, 0.002, 0.05),                # m (0.00056; 2.5 % of 0.28 m at 320x180)
-    ("risk_pixels/false_safe_rate", True, 0.05),   # (0.025)
-    # per-obstacle rates of one case rest on 6-12 obstacles: one obstacle moves them by
-    # 1/8-1/6 (measured 0.167), so a case catches two; the pooled rates over the suite's
-    # ~48 gradable obstacles a method catch three (measured 0.021, one obstacle)
-    ("risk/false_safe_rate", True, 0.2),
-    ("risk/false_alarm_rate", True, 0.2),
-    ("pooled_false_safe_rate", True, 0.045),
-    ("pooled_false_alarm_rate", True, 0.045),
-    ("valid_fraction", False, 0.02),               # (0.0065)
-    # scans: 3-5 clusters a case, one cluster moves precision by 0.13-0.33 (measured 0.133)
-    ("recall", False, 0.25),
-    ("precision", False, 0.25),
-    ("benchmarks_visible", False, 0.0),            # (0)
-    ("false_clusters", True, 0.0),                 # (0)
+    # width), which moves the matcher's pixels near edges. Each tolerance covers the largest
+    # move measured between the native and sse42 paths on this suite (in parentheses; the
+    # Hs 3 cm 'chop' cases move most), about twice it where that still means something
+    ("error_ratio_median", True, 0.01, 0.4),       # (0.041 on 0.20, chop)
+    ("median_abs", True, 0.001, 0.01),             # m (0.00027)
+    ("p95_abs", True, 0.002, 0.05),                # m (0.00099 on 0.37 m)
+    ("risk_pixels/false_safe_rate", True, 0.08),   # (0.039)
+    # per-obstacle rates of one case rest on 5-12 obstacles: one obstacle moves them by
+    # 0.1-0.2 (measured 0.2), so a case catches two; the rates pooled over the suite's
+    # ~500 judged obstacles a method catch small drifts (measured <= 0.012)
+    ("risk/false_safe_rate", True, 0.26),
+    ("risk/false_alarm_rate", True, 0.26),
+    ("pooled_false_safe_rate", True, 0.03),        # (0.012)
+    ("pooled_false_alarm_rate", True, 0.03),       # (0.012)
+    ("pooled_cost", True, 0.08),                   # per obstacle (0.039)
+    ("pooled_false_detections_per_frame", True, 0.3),  # (0.1)
+    ("valid_fraction", False, 0.02),               # (0.0022)
+    # scans: 3-6 clusters a case, one cluster moves precision by 0.17-0.33 (measured 0.33)
+    ("recall", False, 0.4),
+    ("precision", False, 0.4),
+    ("benchmarks_visible", False, 2.0),            # tops (1)
+    ("false_clusters", True, 2.0),                 # (1)
 )
 
 
@@ -106,23 +108,44 @@ def flatten(metrics: dict, rules: Rules = DEFAULT_RULES) -> dict[str, float]:
 
 
 def pooled_risk(metrics: dict) -> dict:
-    """{method: {'risk': {'pooled_false_safe_rate', 'pooled_false_alarm_rate', 'obstacles'}}}:
-    each method's per-obstacle confusion summed over every case, so a rate rests on all the
-    suite's graded obstacles (one obstacle moves a case's rate by 1/8-1/6, the pooled one by
-    about 1/100). A method without a ``risk.matrix`` in any case is left out."""
-    total: dict[str, np.ndarray] = {}
+    """Each method's per-obstacle confusions summed over every case, so a rate rests on all
+    the suite's graded obstacles (one obstacle moves a case's rate by 1/8-1/6, the pooled one
+    by about 1/100):
+
+    - ``{method: {'risk': {obstacles, pooled_false_safe_rate, pooled_false_alarm_rate}}}``
+      from the cases' ``risk.matrix`` (the per-pixel-selection rule);
+    - ``{method: {'verdict': {assessor: {obstacles, pooled_false_safe_rate,
+      pooled_false_alarm_rate, pooled_cost, pooled_false_detections_per_frame}}}}`` from the cases'
+      ``verdict`` (bench.chain.verdict), with the cost weights the cases used.
+    """
+    from simbench.bench.chain.verdict import COSTS, headline
+
+    risk: dict[str, np.ndarray] = {}
+    judged: dict[tuple[str, str], list] = {}
     for case in metrics["cases"].values():
         for method, entry in (case["metrics"] or {}).items():
-            matrix = entry.get("risk", {}).get("matrix") if isinstance(entry, dict) else None
+            if not isinstance(entry, dict):
+                continue
+            matrix = (entry.get("risk") or {}).get("matrix")
             if matrix is not None:
-                total[method] = total.get(method, 0) + np.asarray(matrix, int)
-    out = {}
-    for method, m in sorted(total.items()):
-        safer, worse = np.triu(m, 1).sum(), np.tril(m, -1).sum()
-        out[method] = {"risk": {
-            "obstacles": int(m.sum()),
-            "pooled_false_safe_rate": float(safer / m[:2].sum()) if m[:2].sum() else None,
-            "pooled_false_alarm_rate": float(worse / m[1:].sum()) if m[1:].sum() else None}}
+                risk[method] = risk.get(method, 0) + np.asarray(matrix, int)
+            for assessor, v in (entry.get("verdict") or {}).items():
+                acc = judged.setdefault((method, assessor), [0, 0, 0, v.get("costs", COSTS)])
+                acc[0] = acc[0] + np.asarray(v["matrix"], int)
+                acc[1] += v["false_detections"]
+                acc[2] += 1
+    out: dict = {}
+    for method, m in sorted(risk.items()):
+        h = headline(m, 0, 1)
+        out.setdefault(method, {})["risk"] = {"obstacles": h["obstacles"],
+                                              "pooled_false_safe_rate": h["false_safe_rate"],
+                                              "pooled_false_alarm_rate": h["false_alarm_rate"]}
+    for (method, assessor), (m, false, frames, costs) in sorted(judged.items()):
+        h = headline(m, false, frames, costs)
+        out.setdefault(method, {}).setdefault("verdict", {})[assessor] = {
+            "obstacles": h["obstacles"], "pooled_false_safe_rate": h["false_safe_rate"],
+            "pooled_false_alarm_rate": h["false_alarm_rate"], "pooled_cost": h["cost"],
+            "pooled_false_detections_per_frame": h["false_detections_per_frame"]}
     return out
 
 
