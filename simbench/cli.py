@@ -284,9 +284,14 @@ def cmd_demo(args) -> int:
 
     from simbench.bench.experiments.demo import run_demo
 
+    from simbench.bench.chain.pipeline import Chain
+    from simbench.bench.config import DemoConfig, load_demo
+
+    cfg = load_demo(args.config) if args.config else DemoConfig()
     out = _writable_dir(args.out)
     start = time.perf_counter()
-    metrics = run_demo(out, args.seed)
+    metrics = run_demo(out, cfg.seed if args.seed is None else args.seed, cfg.resolution,
+                       Chain.of(cfg), cfg.frame_times_s, cfg.assessors, cfg.costs.model_dump())
     for f in metrics["frames"]:
         print(f"t = {f['t_s']:g} s: R_h {100 * f['heave_range_est']:.2f} cm (true "
               f"{100 * f['heave_range_true']:.2f}, wave band {100 * f['heave_range_true_band']:.2f}), "
@@ -404,7 +409,10 @@ def build_parser() -> argparse.ArgumentParser:
     proc.set_defaults(func=cmd_process)
     demo = sub.add_parser("demo", help="the harbor preset end to end, with a report")
     demo.add_argument("--out", default="out/demo")
-    demo.add_argument("--seed", type=SEED, default=0)
+    demo.add_argument("--seed", type=SEED, default=None, help="overrides the config's seed (default 0)")
+    demo.add_argument("--config", default=None,
+                      help="a demo TOML: seed, frame_times_s, resolution, matcher, methods, "
+                           "assessors, [costs] (simbench.bench.config.DemoConfig)")
     demo.set_defaults(func=cmd_demo)
     reg = sub.add_parser("regress", help="rerun the regression suite, compare with the baseline")
     reg.add_argument("--experiment", default="experiments/regression.toml",

@@ -147,3 +147,22 @@ def test_random_cli_values_parse_within_range_or_exit_2_with_one_line(which, tex
     value = getattr(args, option.lstrip("-").replace("-", "_"))
     for v in (value if isinstance(value, list) else [value]):
         assert isinstance(v, str) or math.isfinite(v)
+
+
+@pytest.mark.parametrize("toml, field", [
+    ("frame_times_s = [1.0]", "frame_times_s"),
+    ('assessors = ["nope"]', "assessors"),
+    ("[costs]\nfalse_safe = -1.0", "costs.false_safe"),
+    ("resolution = [10, 10]", "resolution"),
+    ("not toml =", "not valid TOML"),
+])
+def test_a_bad_demo_config_is_exit_2_and_one_line(toml, field, tmp_path, capsys):
+    from simbench.cli import main
+
+    cfg = tmp_path / "demo.toml"
+    cfg.write_text(toml + "\n")
+    assert main(["demo", "--config", str(cfg), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert field in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "out").exists()
+    assert main(["demo", "--config", str(tmp_path / "none.toml"), "--out", str(tmp_path / "o")]) == 2

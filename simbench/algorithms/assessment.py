@@ -139,9 +139,10 @@ def min_points_for(params: ScanParams, shape) -> int:
     return max(5, round(params.min_points * shape[0] * shape[1] / REFERENCE_PIXELS))
 
 
-def _assess(points_p, params: ScanParams, d_ob, image: bool = False) -> Assessment:
-    """Clusters of the risky underwater points (plan-view grid, or ``image`` clusters for
-    an (H, W) point image), each graded by ``d_ob(depths) -> m``."""
+def graded_clusters(points_p, params: ScanParams, d_ob, image: bool = False) -> Assessment:
+    """The building block of an assessor: clusters of the risky underwater points (the
+    plan-view grid, or ``image`` clusters for an (H, W) point image), each graded by
+    ``d_ob(depths (N,) m) -> m``, its obstacle depth."""
     shape = np.shape(points_p)[:-1]
     pts, depth, mask = _candidates(points_p, params)
     need = min_points_for(params, shape)
@@ -179,10 +180,10 @@ def top_depth(depths: np.ndarray) -> float:
 
 def paper(points_p, *, params: ScanParams) -> Assessment:
     """The paper's green scan and D_ob = the mean depth of each cluster (module docstring)."""
-    return _assess(points_p, params, np.mean)
+    return graded_clusters(points_p, params, np.mean)
 
 
 def top(points_p, *, params: ScanParams) -> Assessment:
     """Image clusters (``image_clusters``) graded by their top (``top_depth``; module
     docstring)."""
-    return _assess(points_p, params, top_depth, image=True)
+    return graded_clusters(points_p, params, top_depth, image=True)

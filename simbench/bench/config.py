@@ -330,6 +330,41 @@ class SweepHeightPitch(ChainConfig, BenchmarkTops):
         return self
 
 
+class DemoConfig(ChainConfig):
+    """``simbench demo --config FILE``: the harbor demo's frames and algorithms. Frame times
+    need the 2 s IMU window before them."""
+
+    seed: int = Field(0, ge=0, le=2**32 - 1)
+    frame_times_s: tuple[Annotated[float, Field(ge=2.0, le=60.0)], ...] = Field(
+        (4.0, 6.0, 8.0), min_length=1, max_length=20)
+    resolution: MatchedResolution = (848, 480)
+    assessors: tuple[str, ...] = Field(("paper", "top"), min_length=1)
+    costs: ErrorCosts = ErrorCosts()
+
+    @field_validator("assessors")
+    @classmethod
+    def _assessors(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        return check_names(RISK_ASSESSOR, v)
+
+
+def load_demo(path: Path | str) -> DemoConfig:
+    """The demo config of a TOML file; ConfigError (one line) on a missing file, bad TOML or
+    a bad value."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"--config: file not found: {path}")
+    try:
+        data = tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ConfigError(f"--config: {path}: not valid TOML ({err})") from None
+    try:
+        return DemoConfig.model_validate_json(json.dumps(data), strict=True)
+    except (TypeError, ValueError) as err:
+        if isinstance(err, ValidationError):
+            raise ConfigError(_format(err, "demo")) from None
+        raise ConfigError(f"--config: values must be numbers, strings, booleans, arrays or tables ({err})") from None
+
+
 class MotionSuite(Frozen):
     """The regression suite's motion cases: per preset and seed a hull + IMU run of
     ``duration_s``, every heave estimator over windows of ``windows_s`` ending every

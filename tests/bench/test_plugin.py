@@ -67,6 +67,7 @@ seas = [{{name = "calm"}}]
 resolution = [320, 180]
 matcher = "sgbm"
 methods = {methods}
+assessors = {assessors}
 """
 
 
@@ -98,8 +99,10 @@ def test_plugin_is_scored_beside_the_builtins_and_its_edits_are_caught(plugin, t
 
     # 3. a sweep with the plug-in and one without, into the same --out
     sweeps = tmp_path / "sweeps"
-    with_plugin = _write(tmp_path / "with.toml", SWEEP.format(methods='["raw", "eq5", "eq5_n130"]'))
-    builtin = _write(tmp_path / "builtin.toml", SWEEP.format(methods='["raw", "eq5"]'))
+    with_plugin = _write(tmp_path / "with.toml", SWEEP.format(
+        methods='["raw", "eq5", "eq5_n130"]', assessors='["paper", "top", "median_depth"]'))
+    builtin = _write(tmp_path / "builtin.toml", SWEEP.format(methods='["raw", "eq5"]',
+                                                             assessors='["paper", "top"]'))
     for cfg in (with_plugin, builtin):
         res = simbench("run", str(cfg), "--out", str(sweeps), "--workers", "1", cwd=tmp_path)
         assert res.returncode == 0, res.stderr
@@ -110,6 +113,9 @@ def test_plugin_is_scored_beside_the_builtins_and_its_edits_are_caught(plugin, t
     assert _statuses(sweeps) == ["reused"]
     assert "eq5_n130 error ratio %" in (sweeps / "tables/sweep_height_pitch.md").read_text()
     assert (sweeps / "figures/sweep_error_ratio.png").is_file()
+    case = next(iter(json.loads((sweeps / "metrics.json").read_text())["metrics"]["cases"].values()))
+    assert set(case["metrics"]["eq5_n130"]["verdict"]) == {"paper", "top", "median_depth"}
+    assert case["metrics"]["truth"]["verdict"]["median_depth"]["obstacles"] > 0
 
     # 4. one constant changed in the plug-in's source: exactly its cases rerun ...
     _edit_constant(plugin)
@@ -121,6 +127,18 @@ def test_plugin_is_scored_beside_the_builtins_and_its_edits_are_caught(plugin, t
     res = simbench("regress", "--experiment", str(plugin / "regression.toml"), cwd=tmp_path)
     assert res.returncode == 1, res.stdout + res.stderr
     assert "eq5_n130/error_ratio" in res.stdout and "REGRESSION" in res.stdout
+
+
+def test_plugin_assessor_is_scored_in_the_demo(plugin, tmp_path):
+    """The example's demo config names its depth method and its risk assessor: the demo's
+    verdict grades every method (and the truth) through it, with no edit to simbench."""
+    res = simbench("demo", "--config", str(plugin / "demo.toml"), "--out", str(tmp_path / "demo"),
+                   cwd=tmp_path)
+    assert res.returncode == 0, res.stdout + res.stderr
+    verdict = json.loads((tmp_path / "demo/metrics.json").read_text())["verdict"]
+    assert set(verdict) == {"raw", "exact", "eq5_n130", "truth"}
+    assert all(set(v) == {"top", "median_depth"} for v in verdict.values())
+    assert "median_depth" in (tmp_path / "demo/tables/demo_verdict.md").read_text()
 
 
 def test_plugin_heave_estimator_is_scored_beside_algorithm1(plugin, tmp_path):

@@ -29,7 +29,7 @@ from simbench.bench.chain.frames import render_frame
 from simbench.algorithms.camera import to_paper_frame
 from simbench.bench.chain.pipeline import (ORACLE, TRUTH, Chain, assessments, error_stats,
                                            oracle_assessments, oracle_depth, process, scans_for)
-from simbench.bench.chain.verdict import associate, headline, judged_obstacles, verdict
+from simbench.bench.chain.verdict import COSTS, associate, headline, judged_obstacles, verdict
 from simbench.bench.chain.scoring import (confusion, obstacle_confusion, predicted_obstacle_levels,
                                           true_obstacle_levels)
 from simbench.bench.config import DEFAULT_METHODS
@@ -82,18 +82,23 @@ def _frame(run, layout, t: float, k: int, preset, resolution):
 
 
 def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
-             chain: Chain = Chain("multirow", DEFAULT_METHODS)) -> dict:
+             chain: Chain = Chain("multirow", DEFAULT_METHODS), times=FRAME_TIMES_S,
+             assessors=None, costs=None) -> dict:
     """Run the demo into ``out``; its metrics (also metrics.json, report.md, tables, figures).
-    The chain gets only what the boat has: the IMU streams and the nominal mount."""
+    The chain gets only what the boat has: the IMU streams and the nominal mount. ``times``:
+    frame times (s, >= 2); ``assessors``: risk assessors (default ASSESSORS); ``costs``: the
+    verdict's error costs (default verdict.COSTS)."""
+    assessors = tuple(assessors or ASSESSORS)
+    costs = dict(costs or COSTS)
     from simbench.scenes.layout import harbor_layout
 
     out = Path(out)
     preset = get_preset("harbor")
-    run = simulate(preset, max(FRAME_TIMES_S) + 0.1, seed, initial=InitialPose(x_m=-preset.mount.x_m))
+    run = simulate(preset, max(times) + 0.1, seed, initial=InitialPose(x_m=-preset.mount.x_m))
     layout = harbor_layout(seed)
     band_heave, _ = heave_truth_band(run)
     rows, frames = [], []
-    for k, t in enumerate(FRAME_TIMES_S):
+    for k, t in enumerate(times):
         motion = _motion(run, t, preset, band_heave)
         true_rig, frame = _frame(run, layout, t, k, preset, resolution)
         rig = run.boat_rig(t, resolution)
@@ -118,10 +123,11 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
         # the verdict: each method's points through each assessor with the IMU's R_h and
         # D_change; the true depth field (TRUTH) with the true dynamic draft: a perfect boat
         judged = judged_obstacles(layout, frame.truth.object_ids, true_rig, truth_params)
-        graded = assessments(c, rig, ASSESSORS, params)
+        graded = assessments(c, rig, assessors, params)
         graded[TRUTH] = oracle_assessments(frame.truth.true_points, frame.truth.valid, true_rig,
-                                           ASSESSORS, truth_params)
-        entry["verdict"] = {m: {a: verdict(judged, *associate(got, frame.truth.object_ids, judged))
+                                           assessors, truth_params)
+        entry["verdict"] = {m: {a: verdict(judged, *associate(got, frame.truth.object_ids, judged),
+                                           costs)
                                 for a, got in by.items()} for m, by in graded.items()}
         for meth in chain.methods:
             scans = scans_for(c, rig, meth, params)
@@ -134,7 +140,7 @@ def run_demo(out: Path | str, seed: int = 0, resolution=(848, 480),
         frames.append(entry)
         rows.append(_row(entry))
     _tables(out, rows, (*chain.methods, ORACLE), chain.methods)
-    metrics_verdict = _verdict_table(out, frames, preset, resolution, chain)
+    metrics_verdict = _verdict_table(out, frames, preset, resolution, chain, costs)
     metrics = {"preset": preset.name, "seed": seed, "frames": frames, "verdict": metrics_verdict}
     _report(out, preset, seed)
     write_json(out / "metrics.json", metrics)
@@ -192,7 +198,7 @@ ASSESSORS = ("paper", "top")
 """The risk assessors the demo grades every method through."""
 
 
-def _verdict_table(out: Path, frames: list, preset, resolution, chain: Chain) -> dict:
+def _verdict_table(out: Path, frames: list, preset, resolution, chain: Chain, costs: dict) -> dict:
     """tables/demo_verdict: per method and assessor the headline pooled over the frames,
     every rate with its 95 % Wilson interval; returns the pooled headlines."""
     pooled, rows = {}, []
@@ -200,7 +206,7 @@ def _verdict_table(out: Path, frames: list, preset, resolution, chain: Chain) ->
         for a in frames[0]["verdict"][m]:
             got = [f["verdict"][m][a] for f in frames]
             h = headline(sum(np.asarray(g["matrix"]) for g in got),
-                         sum(g["false_detections"] for g in got), len(got))
+                         sum(g["false_detections"] for g in got), len(got), costs)
             pooled.setdefault(m, {})[a] = h
             pct = lambda r, ci: "-" if r is None else f"{100 * r:.0f} [{100 * ci[0]:.0f}-{100 * ci[1]:.0f}]"  # noqa: E731
             rows.append([m, a, h["obstacles"], pct(h["false_safe_rate"], h["false_safe_ci"]),
@@ -215,8 +221,9 @@ def _verdict_table(out: Path, frames: list, preset, resolution, chain: Chain) ->
                 "each risk assessor with the IMU's R_h and D_change; the judge matches detections "
                 "to the true obstacles by the truth's ids (an obstacle no detection matches counts "
                 "as graded SAFE); true level: the top's true depth against the true dynamic draft. "
-                f"{TRUTH}: the true depth field with the true motion (a perfect boat). Cost: 5 per "
-                "false-safe, 1 per false alarm or false detection, per obstacle. Intervals: Wilson.")
+                f"{TRUTH}: the true depth field with the true motion (a perfect boat). Cost: "
+                f"{costs['false_safe']:g} per false-safe, {costs['false_alarm']:g} per false alarm "
+                "or false detection, per obstacle. Intervals: Wilson.")
     return pooled
 
 
