@@ -37,6 +37,8 @@ class Frozen(BaseModel):
 
 HeaveEstimators = Annotated[tuple[str, ...], Field(min_length=1),
                             AfterValidator(lambda v: check_names(HEAVE_ESTIMATOR, v))]
+Assessors = Annotated[tuple[str, ...], Field(min_length=1),
+                      AfterValidator(lambda v: check_names(RISK_ASSESSOR, v))]
 """Heave estimators by registered name or "package.module:function" (metrics keyed by them)."""
 
 
@@ -304,9 +306,8 @@ class SweepHeightPitch(ChainConfig, BenchmarkTops):
     scenario: Literal["thresholds", "table2"] = "thresholds"
     tops_per_level: int = Field(3, ge=1, le=9, description="thresholds scenario: tops in each "
                                 "true level (DEADZONE / SEMISAFE / SAFE)")
-    assessors: tuple[str, ...] = Field(("paper", "top"), min_length=1,
-                                       description="risk assessors (simbench.risk_assessors) "
-                                       "each method's points go through")
+    assessors: Assessors = Field(("paper", "top"), description="risk assessors "
+                                 "(simbench.risk_assessors) each method's points go through")
     costs: ErrorCosts = ErrorCosts()
     heights_m: tuple[float, ...] = Field((0.04, 0.085, 0.15, 0.30), min_length=1, max_length=32)
     pitches_deg: tuple[float, ...] = Field((0.0, 15.0, 30.0, 45.0), min_length=1, max_length=32)
@@ -315,11 +316,6 @@ class SweepHeightPitch(ChainConfig, BenchmarkTops):
     time_s: float = Field(0.5, ge=0.0, le=600.0)
     resolution: MatchedResolution = (848, 480)
     spp: int = Field(4, ge=1, le=4096)
-
-    @field_validator("assessors")
-    @classmethod
-    def _assessors(cls, v: tuple[str, ...]) -> tuple[str, ...]:
-        return check_names(RISK_ASSESSOR, v)
 
     @model_validator(mode="after")
     def _check(self):
@@ -338,31 +334,14 @@ class DemoConfig(ChainConfig):
     frame_times_s: tuple[Annotated[float, Field(ge=2.0, le=60.0)], ...] = Field(
         (4.0, 6.0, 8.0), min_length=1, max_length=20)
     resolution: MatchedResolution = (848, 480)
-    assessors: tuple[str, ...] = Field(("paper", "top"), min_length=1)
+    assessors: Assessors = ("paper", "top")
     costs: ErrorCosts = ErrorCosts()
-
-    @field_validator("assessors")
-    @classmethod
-    def _assessors(cls, v: tuple[str, ...]) -> tuple[str, ...]:
-        return check_names(RISK_ASSESSOR, v)
 
 
 def load_demo(path: Path | str) -> DemoConfig:
     """The demo config of a TOML file; ConfigError (one line) on a missing file, bad TOML or
     a bad value."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"--config: file not found: {path}")
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ConfigError(f"--config: {path}: not valid TOML ({err})") from None
-    try:
-        return DemoConfig.model_validate_json(json.dumps(data), strict=True)
-    except (TypeError, ValueError) as err:
-        if isinstance(err, ValidationError):
-            raise ConfigError(_format(err, "demo")) from None
-        raise ConfigError(f"--config: values must be numbers, strings, booleans, arrays or tables ({err})") from None
+    return validated(DemoConfig, read_toml(path, "--config: file not found"), "demo")
 
 
 class MotionSuite(Frozen):
@@ -415,28 +394,38 @@ def parse_experiment(data: dict):
     if not isinstance(kind, str):
         raise ConfigError(f"kind: required, one of the experiment kinds, got {kind!r}")
     model = load_object(experiment_kind(kind).config, f"config model of {kind!r}")
+    return validated(model, data, kind)
+
+
+def validated(model, data: dict, what: str):
+    """``model`` validated from ``data`` strictly, as JSON ("4" is not an int, 1.0 is not a
+    whole number, arrays are tuples); ConfigError naming the field (``what`` where none)."""
     try:
         text = json.dumps(dict(data), allow_nan=True)
     except (TypeError, ValueError) as err:  # a TOML date or time: no config field takes one
-        raise ConfigError(f"{kind}: values must be numbers, strings, booleans, arrays or "
+        raise ConfigError(f"{what}: values must be numbers, strings, booleans, arrays or "
                           f"tables ({err})") from None
     try:
-        # strict, as JSON: "4" is not an int, 1.0 is not a whole number, arrays are tuples
         return model.model_validate_json(text, strict=True)
     except ValidationError as err:
-        raise ConfigError(_format(err, kind)) from None
+        raise ConfigError(_format(err, what)) from None
+
+
+def read_toml(path: Path | str, missing: str = "experiment file not found") -> dict:
+    """The parsed TOML at ``path``; ConfigError '<missing>: PATH' if there is no such file,
+    'PATH: not valid TOML (...)' if it does not parse."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{missing}: {path}")
+    try:
+        return tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path}: not valid TOML ({err})") from None
 
 
 def load_experiment(path: Path | str):
     """Parse an experiment TOML file; ConfigError on a missing file, bad TOML or bad value."""
-    path = Path(path)
-    if not path.is_file():
-        raise ConfigError(f"experiment file not found: {path}")
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise ConfigError(f"{path}: not valid TOML ({err})") from None
-    return parse_experiment(data)
+    return parse_experiment(read_toml(path))
 
 
 def dump_toml(model: BaseModel) -> str:
