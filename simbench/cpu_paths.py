@@ -101,7 +101,7 @@ def env_for(name: str, base: Mapping[str, str] | None = None) -> dict[str, str]:
     out = {k: v for k, v in (os.environ if base is None else base).items() if k not in SWITCHES}
     out.update(path.env)
     if "OPENCV_CPU_DISABLE" in out:  # OpenCV warns at import of every feature the CPU lacks
-        have = _cpu_flags()
+        have = cpu_info()[1]
         keep = [f for f in out["OPENCV_CPU_DISABLE"].split(",")
                 if have is None or _OPENCV_FLAG.get(f, "") in have]
         out["OPENCV_CPU_DISABLE"] = ",".join(keep)
@@ -116,16 +116,20 @@ _OPENCV_FLAG = {"AVX": "avx", "FP16": "f16c", "AVX2": "avx2", "FMA3": "fma", "AV
 """OpenCV's feature names -> the /proc/cpuinfo flag that says the CPU has it."""
 
 
-def _cpu_flags() -> set[str] | None:
-    """The CPU's flags from /proc/cpuinfo, or None where it cannot be read."""
+def cpu_info() -> tuple[str, set[str] | None]:
+    """(model name, flags) of the CPU from /proc/cpuinfo; ('', None) where it cannot be read."""
+    model, flags = "", None
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as f:
             for line in f:
-                if line.startswith("flags"):
-                    return set(line.partition(":")[2].split())
+                key, _, val = line.partition(":")
+                if key.strip() == "model name" and not model:
+                    model = val.strip()
+                elif key.strip() == "flags" and flags is None:
+                    flags = set(val.split())
     except OSError:
         pass
-    return None
+    return model, flags
 
 
 def parse_llvm_target(text: str) -> tuple[str, str, int]:

@@ -16,7 +16,7 @@ import os
 import platform
 from importlib import metadata
 
-from simbench.cpu_paths import SWITCHES
+from simbench.cpu_paths import SWITCHES, cpu_info
 
 STACK = ("simbench", "numpy", "scipy", "mitsuba", "drjit", "karellen-llvm-core", "mujoco",
          "opencv-python-headless", "numba", "llvmlite", "capytaine", "trimesh", "OpenEXR")
@@ -32,22 +32,6 @@ def stack() -> dict[str, str]:
         except metadata.PackageNotFoundError:
             out[name] = ""
     return out
-
-
-def _cpu_model() -> tuple[str, set[str]]:
-    """(model name, flags) from /proc/cpuinfo; (platform.processor(), {}) elsewhere."""
-    try:
-        text = open("/proc/cpuinfo", encoding="utf-8").read()
-    except OSError:
-        return platform.processor(), set()
-    model, flags = "", set()
-    for line in text.splitlines():
-        key, _, val = line.partition(":")
-        if key.strip() == "model name" and not model:
-            model = val.strip()
-        elif key.strip() == "flags" and not flags:
-            flags = set(val.split())
-    return model, flags
 
 
 def _widest_isa(flags: set[str]) -> str:
@@ -114,8 +98,8 @@ def _drjit() -> dict:
 def machine() -> dict:
     """The CPU facts of this process: model, widest ISA and each library's chosen path, and
     the code-path switches set in the environment ({name: value}, only those set)."""
-    model, flags = _cpu_model()
-    out = {"cpu": model, "isa": _widest_isa(flags)}
+    model, flags = cpu_info()
+    out = {"cpu": model or platform.processor(), "isa": _widest_isa(flags or set())}
     out.update(_drjit())
     out.update(_opencv())
     out.update(_numpy())

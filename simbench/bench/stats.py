@@ -136,13 +136,6 @@ class PairedCost:
     p_greater: float
 
 
-def obstacle_costs(graded: dict[tuple, tuple[int, int]], costs: dict[str, float]) -> dict[tuple, float]:
-    """{obstacle: cost}: costs['false_safe'] if graded safer than true, costs['false_alarm']
-    if graded more dangerous, else 0."""
-    return {k: costs["false_safe"] if p > t else costs["false_alarm"] if p < t else 0.0
-            for k, (t, p) in graded.items()}
-
-
 def case_costs(run: dict, method: str, where: tuple[str, ...], costs: dict[str, float]) -> dict[str, float]:
     """{case hash: cost} of ``method``: costs['false_safe'] per obstacle graded safer than
     true plus costs['false_alarm'] per obstacle graded more dangerous and per false detection,
