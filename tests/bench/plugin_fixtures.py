@@ -91,3 +91,30 @@ def recording_method(points_w, rig, *, n_water, surface=None):
     """Records the rig and surface it is given; returns the points unchanged."""
     SEEN.append((rig.left.center.copy(), rig.left.rotation.copy(), surface))
     return np.array(points_w, dtype=float)
+
+
+def stereo_bm(left, right):
+    """OpenCV's block matcher (cv2.StereoBM), a plain reference matcher: disparity (H, W)
+    float32 px, NaN = invalid, of a rectified 8-bit pair (H, W) (``matcher(left, right)``).
+
+    Settings (px): 128 disparities (0..127, as the built-in SGBM), 15 x 15 blocks, OpenCV's
+    speckle filter as in its stereo_match sample and as the built-in SGBM's (regions of under
+    100 px whose disparity varies by at most 2 px are dropped; StereoBM takes that range in
+    1/16 px: 32), everything else OpenCV's defaults (x-Sobel prefilter of 9 px capped at 31,
+    texture threshold 10, uniqueness 15 %, no left-right check). It searches along rows only:
+    the through-water vertical disparity (~3 px on the 38 cm top at 848x480) defeats it.
+    OpenCV returns 16 x the disparity (int16, 4 fractional bits): divided by 16 here; its
+    invalid value (minDisparity - 1) * 16, which also fills the unsearchable left border of
+    numDisparities + blockSize // 2 columns, becomes NaN.
+    """
+    import cv2
+
+    left, right = np.asarray(left), np.asarray(right)
+    if left.shape != right.shape or left.ndim != 2 or left.dtype != np.uint8:
+        raise ValueError("left and right must be 8-bit mono images of the same shape (H, W)")
+    bm = cv2.StereoBM_create(numDisparities=128, blockSize=15)
+    bm.setSpeckleWindowSize(100)
+    bm.setSpeckleRange(32)
+    disp = bm.compute(left, right).astype(np.float32) / 16.0
+    disp[disp < bm.getMinDisparity()] = np.nan
+    return disp

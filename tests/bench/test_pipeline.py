@@ -89,3 +89,37 @@ def test_table2_reports_a_benchmark_a_method_missed_as_failed(tmp_path):
     assert summary["average_ratio"]["exact"] == pytest.approx(0.0)  # 29 cm only: mean 29 cm
     md = (tmp_path / "tables" / "table2_sim.md").read_text()
     assert "failed" in md and "FAILED: 38 cm" in md and "over 1 of 2 benchmarks" in md
+
+
+def test_table2_sim_with_stereo_bm_fails_the_38cm_benchmark(tmp_path):
+    """Issue 22 item 7: Table II rendered as the paper's (experiments/table2_sim.toml: seven
+    benchmarks, D435i at 848x480 and 8.5 cm, Hs 1 cm, three wave phases, seed 0) but matched
+    by OpenCV's StereoBM (tests.bench.plugin_fixtures:stereo_bm) reports the 38 cm benchmark
+    as FAILED. The failure is the matcher's, not the frame's: the top lies clear of StereoBM's
+    unsearchable left border (columns < 135 px), but through ~3 px of vertical disparity its
+    row-only search finds 55-73 px where the truth is ~34 px, on a tenth of the top, and the
+    speckle filter drops those: no matched pixel in any phase. The other six are measured in
+    every phase (exact within 4 cm), so the averages run over six of seven benchmarks."""
+    need_mitsuba()
+    from simbench.bench.experiments.table2_sim import Table2Setup, measure, write_table2_sim
+
+    methods = ("raw", "exact")
+    setup = Table2Setup(chain=Chain("tests.bench.plugin_fixtures:stereo_bm", methods))
+    assert 0.38 in setup.depths and len(setup.times) == 3 and setup.resolution == (848, 480)
+    samples = measure(setup)
+    i38 = setup.depths.index(0.38)
+    others = np.arange(len(setup.depths)) != i38
+    assert np.all(samples.pixels[i38] < 10)  # frames.MIN_TOP_PIXELS: no sample in any phase
+    assert np.all(samples.pixels[others] > 100)
+    assert np.all(np.abs(samples.samples["exact"][others] - samples.depths[others, None]) < 0.04)
+    summary = write_table2_sim(tmp_path, samples, setup)
+    assert summary["benchmarks_failed_cm"] == {m: [38.0] for m in methods}
+    assert summary["benchmarks_averaged"] == {m: 6 for m in methods}
+    assert summary["benchmarks_missing_cm"] == [38.0]
+    assert summary["average_ratio"]["exact"] < 0.1 < summary["average_ratio"]["raw"]
+    md = (tmp_path / "tables" / "table2_sim.md").read_text()
+    row38 = next(line for line in md.splitlines() if line.lstrip("| ").startswith("38"))
+    assert row38.count("failed") == len(methods)
+    for m in methods:
+        pct = round(100 * summary["average_ratio"][m], 2)
+        assert f"{m} {pct} % over 6 of 7 benchmarks (FAILED: 38 cm)" in md

@@ -26,6 +26,22 @@ def test_sweep_is_identical_for_any_worker_count_and_resumes(tmp_path):
     for case in a["cases"].values():
         m = case["metrics"]
         assert m["raw"]["error_ratio"] > 0.5 and m["exact"]["error_ratio"] < m["raw"]["error_ratio"] / 3
+    # the verdict per cell, every method and the truth through every assessor, with intervals
+    import csv
+
+    with open(tmp_path / "a/tables/sweep_verdict.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 2 * (len(cfg.methods) + 1) * len(cfg.assessors)
+    for r in rows:
+        cost, ci = r["cost / obstacle [95 % CI]"].split(" [")
+        lo, hi = (float(x) for x in ci.rstrip("]").split("-"))
+        assert lo <= float(cost) <= hi
+        assert r["beats references"] in ("yes", "NO")
+    with open(tmp_path / "a/tables/sweep_verdict_pooled.csv") as f:
+        pooled = {(r["method"], r["assessor"]): r for r in csv.DictReader(f)}
+    assert pooled[("exact", "top")]["beats raw"] == "yes" and pooled[("raw", "top")]["beats raw"] == "NO"
+    assert (tmp_path / "a/figures/sweep_cost_top.png").is_file() or \
+        (tmp_path / f"a/figures/sweep_cost_{cfg.assessors[0]}.png").is_file()
 
 
 def test_demo_end_to_end(tmp_path):

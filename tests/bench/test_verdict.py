@@ -51,3 +51,40 @@ def test_headline_counts_both_ways_with_intervals_and_cost():
     assert verdict(true, dict(true), 0)["cost"] == 0.0
     none = headline(np.zeros((3, 3), int), 0, 0)
     assert none["false_safe_rate"] is None and none["cost"] is None
+
+
+def test_skill_against_flagging_nothing_and_everything():
+    """The naive references on the same obstacles: 'flag nothing' (all SAFE) costs 5 per
+    obstacle not truly SAFE, 'flag everything' (all DEADZONE) 1 per obstacle not truly
+    DEADZONE; skill = 1 - cost / reference, and each naive grading has skill 0 against itself."""
+    from simbench.bench.chain.verdict import reference_costs
+
+    m = np.array([[3, 1, 0], [0, 4, 1], [0, 0, 1]])  # 10 obstacles: 4 DEADZONE, 5 SEMISAFE, 1 SAFE
+    refs = reference_costs(m)
+    assert refs == {"flag_nothing": pytest.approx(5 * 9 / 10), "flag_everything": pytest.approx(6 / 10)}
+    h = headline(m, 1, 1)
+    assert h["cost"] == pytest.approx((5 * 2 + 1) / 10)
+    assert h["skill_vs_flag_nothing"] == pytest.approx(1 - 1.1 / 4.5)
+    assert h["skill_vs_flag_everything"] == pytest.approx(1 - 1.1 / 0.6)  # worse than flagging all
+    assert h["beats_references"] is False
+    nothing = np.zeros((3, 3), int)
+    nothing[:, 2] = m.sum(axis=1)
+    everything = np.zeros((3, 3), int)
+    everything[:, 0] = m.sum(axis=1)
+    assert headline(nothing, 0, 1)["skill_vs_flag_nothing"] == pytest.approx(0.0)
+    assert headline(everything, 0, 1)["skill_vs_flag_everything"] == pytest.approx(0.0)
+    assert headline(np.diag(m.sum(axis=1)), 0, 1)["beats_references"] is True
+
+
+def test_cost_interval_covers_the_cost_and_narrows_with_obstacles():
+    from simbench.bench.chain.verdict import cost_interval
+
+    m = np.array([[3, 1, 0], [1, 3, 1], [0, 1, 2]])
+    lo, hi = cost_interval(m, 2)
+    cost = headline(m, 2, 1)["cost"]
+    assert lo < cost < hi
+    assert cost_interval(m, 2) == (lo, hi)                 # seeded: the same on every run
+    lo10, hi10 = cost_interval(10 * m, 20)                 # same rates, 10x the obstacles
+    assert lo10 > lo and hi10 < hi and lo10 < cost < hi10
+    assert cost_interval(np.zeros((3, 3), int), 0) is None
+    assert cost_interval(np.diag([2, 2, 2]), 0) == (0.0, 0.0)

@@ -18,7 +18,10 @@ Headline, over the obstacles judged: the 3x3 confusion [true][predicted]; false-
 than true, among the not truly DEADZONE); false detections; and the cost
 (COSTS['false_safe'] x false-safe + COSTS['false_alarm'] x (false-alarm + false detections))
 / obstacles, which every error raises (a detection of nothing sends the boat around water
-as a false alarm does). Rates come with 95 % Wilson intervals.
+as a false alarm does). Rates come with 95 % Wilson intervals, the cost with a bootstrap
+interval over the obstacles, and beside it its skill (1 - cost / reference cost) against the
+two naive assessors on the same obstacles: "flag nothing" (every obstacle SAFE) and "flag
+everything" (every obstacle DEADZONE). An assessor that does not beat both is marked.
 """
 
 from __future__ import annotations
@@ -84,17 +87,87 @@ def verdict(true: dict[int, SafetyLevel], predicted: dict[int, SafetyLevel], fal
         "graded": [[int(k), int(t), int(predicted[k])] for k, t in sorted(true.items())]}
 
 
+def reference_costs(m: np.ndarray, costs: dict[str, float] = COSTS) -> dict[str, float | None]:
+    """The cost per obstacle of the two naive assessors on the obstacles of confusion ``m``:
+    ``flag_nothing`` grades every obstacle SAFE (a false-safe for each one not truly SAFE),
+    ``flag_everything`` grades every one DEADZONE (a false alarm for each one not truly
+    DEADZONE); neither makes false detections. None without obstacles."""
+    m = np.asarray(m, int)
+    n = int(m.sum())
+    if not n:
+        return {"flag_nothing": None, "flag_everything": None}
+    return {"flag_nothing": costs["false_safe"] * int(m[:2].sum()) / n,
+            "flag_everything": costs["false_alarm"] * int(m[1:].sum()) / n}
+
+
+def cost_interval(m: np.ndarray, false_detections: int, costs: dict[str, float] = COSTS,
+                  resamples: int = 4000, seed: int = 0) -> tuple[float, float] | None:
+    """95 % bootstrap (percentile) interval of the cost per obstacle: the obstacles resampled
+    with replacement (multinomial over the cells of ``m``, seeded: the same numbers on every
+    run), the false detections held fixed. None without obstacles."""
+    m = np.asarray(m, int)
+    n = int(m.sum())
+    if not n:
+        return None
+    t, p = np.indices((3, 3))
+    cell = np.where(p > t, costs["false_safe"], np.where(p < t, costs["false_alarm"], 0.0)).ravel()
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0xB007]))
+    draws = rng.multinomial(n, m.ravel() / n, size=resamples)
+    boot = (draws @ cell + costs["false_alarm"] * false_detections) / n
+    lo, hi = np.percentile(boot, [2.5, 97.5])
+    return float(lo), float(hi)
+
+
+def skill(cost: float | None, reference: float | None) -> float | None:
+    """1 - cost / reference cost: 1 perfect, 0 no better than the reference, negative worse;
+    None where either is missing or the reference costs nothing."""
+    if cost is None or not reference:
+        return None
+    return 1.0 - cost / reference
+
+
 def headline(m: np.ndarray, false_detections: int, frames: int, costs: dict[str, float] = COSTS) -> dict:
-    """Rates, intervals and cost of a confusion ``m`` [true][predicted] over ``frames``."""
+    """Rates, intervals, cost (with its bootstrap interval) and the cost's skill against the
+    naive assessors (``reference_costs``) of a confusion ``m`` [true][predicted] over
+    ``frames``. ``beats_references``: both skills > 0 (None without obstacles)."""
     m = np.asarray(m, int)
     n = int(m.sum())
     safer, worse = int(np.triu(m, 1).sum()), int(np.tril(m, -1).sum())
     n_fs, n_fa = int(m[:2].sum()), int(m[1:].sum())
     rate = lambda k, d: float(k / d) if d else None  # noqa: E731
+    cost = rate(costs["false_safe"] * safer + costs["false_alarm"] * (worse + false_detections), n)
+    refs = reference_costs(m, costs)
+    skills = {f"skill_vs_{k}": skill(cost, v) for k, v in refs.items()}
+    beats = None if cost is None else all(v is not None and v > 0 for v in skills.values())
     return {"matrix": m.tolist(), "obstacles": n, "false_safe": safer, "false_alarm": worse,
             "costs": dict(costs),
             "false_safe_rate": rate(safer, n_fs), "false_safe_ci": list(wilson(safer, n_fs)),
             "false_alarm_rate": rate(worse, n_fa), "false_alarm_ci": list(wilson(worse, n_fa)),
             "false_detections": int(false_detections),
             "false_detections_per_frame": float(false_detections / frames) if frames else None,
-            "cost": rate(costs["false_safe"] * safer + costs["false_alarm"] * (worse + false_detections), n)}
+            "cost": cost, "cost_ci": cost_interval(m, false_detections, costs),
+            "reference_costs": refs, **skills, "beats_references": beats}
+
+
+HEADLINE_COLUMNS = ("obstacles", "false-safe % [95 % CI]", "false-alarm % [95 % CI]",
+                    "false detections / frame", "cost / obstacle [95 % CI]",
+                    "skill vs flag nothing", "skill vs flag everything", "beats references")
+"""The columns ``headline_cells`` fills, for every table of verdicts (demo, sweeps)."""
+
+
+def headline_cells(h: dict) -> list:
+    """A headline (``headline``) as table cells, in HEADLINE_COLUMNS order: rates in % with
+    their Wilson interval, the cost with its bootstrap interval, the two skills, and 'NO'
+    where the assessor does not beat both naive references."""
+    def pct(r, ci):
+        return "-" if r is None else f"{100 * r:.0f} [{100 * ci[0]:.0f}-{100 * ci[1]:.0f}]"
+
+    def num(v, digits=2):
+        return "-" if v is None else round(v, digits)
+
+    cost = "-" if h["cost"] is None else f"{h['cost']:.2f} [{h['cost_ci'][0]:.2f}-{h['cost_ci'][1]:.2f}]"
+    beats = h.get("beats_references")
+    return [h["obstacles"], pct(h["false_safe_rate"], h["false_safe_ci"]),
+            pct(h["false_alarm_rate"], h["false_alarm_ci"]), num(h["false_detections_per_frame"]),
+            cost, num(h.get("skill_vs_flag_nothing")), num(h.get("skill_vs_flag_everything")),
+            "-" if beats is None else ("yes" if beats else "NO")]

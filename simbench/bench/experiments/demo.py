@@ -29,7 +29,8 @@ from simbench.bench.chain.frames import render_frame
 from simbench.algorithms.camera import to_paper_frame
 from simbench.bench.chain.pipeline import (ORACLE, TRUTH, Chain, assessments, error_stats,
                                            oracle_assessments, oracle_depth, process, scans_for)
-from simbench.bench.chain.verdict import COSTS, associate, headline, judged_obstacles, verdict
+from simbench.bench.chain.verdict import (COSTS, HEADLINE_COLUMNS, associate, headline, headline_cells,
+                                          judged_obstacles, verdict)
 from simbench.bench.chain.scoring import (confusion, obstacle_confusion, predicted_obstacle_levels,
                                           true_obstacle_levels)
 from simbench.bench.config import DEFAULT_METHODS
@@ -208,14 +209,9 @@ def _verdict_table(out: Path, frames: list, preset, resolution, chain: Chain, co
             h = headline(sum(np.asarray(g["matrix"]) for g in got),
                          sum(g["false_detections"] for g in got), len(got), costs)
             pooled.setdefault(m, {})[a] = h
-            pct = lambda r, ci: "-" if r is None else f"{100 * r:.0f} [{100 * ci[0]:.0f}-{100 * ci[1]:.0f}]"  # noqa: E731
-            rows.append([m, a, h["obstacles"], pct(h["false_safe_rate"], h["false_safe_ci"]),
-                         pct(h["false_alarm_rate"], h["false_alarm_ci"]),
-                         round(h["false_detections_per_frame"], 2),
-                         "-" if h["cost"] is None else round(h["cost"], 3)])
+            rows.append([m, a, *headline_cells(h)])
     write_table(out, "demo_verdict",
-                ["method", "assessor", "obstacles", "false-safe % [95 % CI]",
-                 "false-alarm % [95 % CI]", "false detections / frame", "cost / obstacle"], rows,
+                ["method", "assessor", *HEADLINE_COLUMNS], rows,
                 f"**The verdict per obstacle** ({preset.name}, {len(frames)} frames, "
                 f"{resolution[0]}x{resolution[1]}, {chain.matcher}): each method's points through "
                 "each risk assessor with the IMU's R_h and D_change; the judge matches detections "
@@ -223,7 +219,9 @@ def _verdict_table(out: Path, frames: list, preset, resolution, chain: Chain, co
                 "as graded SAFE); true level: the top's true depth against the true dynamic draft. "
                 f"{TRUTH}: the true depth field with the true motion (a perfect boat). Cost: "
                 f"{costs['false_safe']:g} per false-safe, {costs['false_alarm']:g} per false alarm "
-                "or false detection, per obstacle. Intervals: Wilson.")
+                "or false detection, per obstacle. Intervals: Wilson (rates), bootstrap over the obstacles "
+                "(cost). Skill: 1 - cost / the cost of flagging nothing (all SAFE) or everything "
+                "(all DEADZONE) on the same obstacles; NO: does not beat both.")
     return pooled
 
 

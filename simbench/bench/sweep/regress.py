@@ -118,10 +118,9 @@ def pooled_risk(metrics: dict) -> dict:
       pooled_false_alarm_rate, pooled_cost, pooled_false_detections_per_frame}}}}`` from the cases'
       ``verdict`` (bench.chain.verdict), with the cost weights the cases used.
     """
-    from simbench.bench.chain.verdict import COSTS, headline
+    from simbench.bench.chain.verdict import headline
 
     risk: dict[str, np.ndarray] = {}
-    judged: dict[tuple[str, str], list] = {}
     for case in metrics["cases"].values():
         for method, entry in (case["metrics"] or {}).items():
             if not isinstance(entry, dict):
@@ -129,23 +128,40 @@ def pooled_risk(metrics: dict) -> dict:
             matrix = (entry.get("risk") or {}).get("matrix")
             if matrix is not None:
                 risk[method] = risk.get(method, 0) + np.asarray(matrix, int)
-            for assessor, v in (entry.get("verdict") or {}).items():
-                acc = judged.setdefault((method, assessor), [0, 0, 0, v.get("costs", COSTS)])
-                acc[0] = acc[0] + np.asarray(v["matrix"], int)
-                acc[1] += v["false_detections"]
-                acc[2] += 1
     out: dict = {}
     for method, m in sorted(risk.items()):
         h = headline(m, 0, 1)
         out.setdefault(method, {})["risk"] = {"obstacles": h["obstacles"],
                                               "pooled_false_safe_rate": h["false_safe_rate"],
                                               "pooled_false_alarm_rate": h["false_alarm_rate"]}
+    for method, by in pooled_headlines(metrics).items():
+        for assessor, h in by.items():
+            out.setdefault(method, {}).setdefault("verdict", {})[assessor] = {
+                "obstacles": h["obstacles"], "pooled_false_safe_rate": h["false_safe_rate"],
+                "pooled_false_alarm_rate": h["false_alarm_rate"], "pooled_cost": h["cost"],
+                "pooled_false_detections_per_frame": h["false_detections_per_frame"]}
+    return out
+
+
+def pooled_headlines(metrics: dict) -> dict[str, dict[str, dict]]:
+    """{method: {assessor: headline}} of a sweep's cases' ``verdict`` entries summed over the
+    cases (confusions and false detections; a case is one frame), with the costs the cases
+    used (bench.chain.verdict.headline)."""
+    from simbench.bench.chain.verdict import COSTS, headline
+
+    judged: dict[tuple[str, str], list] = {}
+    for case in metrics["cases"].values():
+        for method, entry in (case["metrics"] or {}).items():
+            if not isinstance(entry, dict):
+                continue
+            for assessor, v in (entry.get("verdict") or {}).items():
+                acc = judged.setdefault((method, assessor), [0, 0, 0, v.get("costs", COSTS)])
+                acc[0] = acc[0] + np.asarray(v["matrix"], int)
+                acc[1] += v["false_detections"]
+                acc[2] += 1
+    out: dict = {}
     for (method, assessor), (m, false, frames, costs) in sorted(judged.items()):
-        h = headline(m, false, frames, costs)
-        out.setdefault(method, {}).setdefault("verdict", {})[assessor] = {
-            "obstacles": h["obstacles"], "pooled_false_safe_rate": h["false_safe_rate"],
-            "pooled_false_alarm_rate": h["false_alarm_rate"], "pooled_cost": h["cost"],
-            "pooled_false_detections_per_frame": h["false_detections_per_frame"]}
+        out.setdefault(method, {})[assessor] = headline(m, false, frames, costs)
     return out
 
 
