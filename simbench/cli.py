@@ -291,10 +291,16 @@ def cmd_demo(args) -> int:
     out = _writable_dir(args.out)
     start = time.perf_counter()
     metrics = run_demo(out, cfg.seed if args.seed is None else args.seed, cfg.resolution,
-                       Chain.of(cfg), cfg.frame_times_s, cfg.assessors, cfg.costs.model_dump())
+                       Chain.of(cfg), cfg.frame_times_s, cfg.assessors, cfg.costs.model_dump(),
+                       preset=cfg.preset, heave_estimators=cfg.heave_estimators)
+    print(f"Preset {metrics['preset']}, layout {metrics['layout']}; R_h from "
+          f"{cfg.heave_estimators[0]}")
     for f in metrics["frames"]:
+        others = "".join(f"; {name} {100 * r:.2f}" for name, r in
+                         list(f["heave_range_est_by"].items())[1:])
         print(f"t = {f['t_s']:g} s: R_h {100 * f['heave_range_est']:.2f} cm (true "
-              f"{100 * f['heave_range_true']:.2f}, wave band {100 * f['heave_range_true_band']:.2f}), "
+              f"{100 * f['heave_range_true']:.2f}, wave band {100 * f['heave_range_true_band']:.2f}"
+              f"{others}), "
               f"D_change {100 * f['draft_change_est']:.2f} cm (true keel-corner drop "
               f"{100 * f['draft_change_true']:.2f}; Eq. 11 on true angles "
               f"{100 * f['draft_change_eq11_true_angles']:.2f})")
@@ -407,12 +413,13 @@ def build_parser() -> argparse.ArgumentParser:
                       help="registered depth methods (default raw eq5 exact)")
     proc.add_argument("--out", required=True)
     proc.set_defaults(func=cmd_process)
-    demo = sub.add_parser("demo", help="the harbor preset end to end, with a report")
+    demo = sub.add_parser("demo", help="a preset (default harbor) end to end, with a report")
     demo.add_argument("--out", default="out/demo")
     demo.add_argument("--seed", type=SEED, default=None, help="overrides the config's seed (default 0)")
     demo.add_argument("--config", default=None,
-                      help="a demo TOML: seed, frame_times_s, resolution, matcher, methods, "
-                           "assessors, [costs] (simbench.bench.config.DemoConfig)")
+                      help="a demo TOML: preset, seed, frame_times_s, resolution, matcher, "
+                           "methods, assessors, heave_estimators (the first gives the chain's "
+                           "R_h), [costs] (simbench.bench.config.DemoConfig)")
     demo.set_defaults(func=cmd_demo)
     reg = sub.add_parser("regress", help="rerun the regression suite, compare with the baseline")
     reg.add_argument("--experiment", default="experiments/regression.toml",

@@ -191,3 +191,26 @@ def test_a_warning_is_one_line(monkeypatch):
     assert seen[0] == "simbench: warning: the camera left\n"
     assert "writer.py:316" in seen[1]
     assert warnings.formatwarning is before
+
+
+def test_demo_config_passes_its_preset_and_heave_estimators_to_the_demo(tmp_path, monkeypatch, capsys):
+    """``simbench demo --config`` hands run_demo the config's preset and heave estimators."""
+    from simbench.bench.experiments import demo
+
+    seen = {}
+
+    def fake_run_demo(out, *args, **kwargs):
+        seen.update(kwargs)
+        return {"preset": "pool-v2", "layout": "pool", "frames": [{
+            "t_s": 4.0, "heave_range_est": 0.01, "heave_range_true": 0.02,
+            "heave_range_true_band": 0.02, "draft_change_est": 0.0, "draft_change_true": 0.0,
+            "draft_change_eq11_true_angles": 0.0,
+            "heave_range_est_by": {"algorithm1": 0.01, "algorithm1_debiased": 0.03}}]}
+
+    monkeypatch.setattr(demo, "run_demo", fake_run_demo)
+    cfg = tmp_path / "demo.toml"
+    cfg.write_text('preset = "pool"\nheave_estimators = ["algorithm1", "algorithm1_debiased"]\n')
+    assert main(["demo", "--config", str(cfg), "--out", str(tmp_path / "out")]) == 0
+    assert seen["preset"] == "pool" and seen["heave_estimators"] == ("algorithm1", "algorithm1_debiased")
+    out = capsys.readouterr().out
+    assert "pool-v2" in out and "algorithm1_debiased 3.00" in out

@@ -21,8 +21,9 @@ No truth reaches an assessor: it sees what the boat has. Built-ins (entry-point 
   within TOP_LINK_M: neighbouring obstacles that share a plan-view cell stay apart), each
   graded from the top the cluster shows: the depth of its
   densest TOP_LAYER_M-thick layer among the layers holding at least TOP_MIN_SHARE of its
-  points, shallowest first (a flat top is one dense layer; faces spread over many), refined
-  as the median of the points in that layer. An obstacle top is the shallowest part that
+  points, shallowest first (a flat top is one dense layer; faces spread over many), read
+  as the TOP_PERCENTILE of the points in that layer (a rock's rounded cap fills its upper
+  layer from the pole down: the median would sit below the pole). An obstacle top is the shallowest part that
   is really there, not a mean over what lies below it.
 """
 
@@ -39,6 +40,11 @@ TOP_LAYER_M = 0.01
 """Thickness of the depth layers ``top`` sorts a cluster's points into (m)."""
 TOP_MIN_SHARE = 0.15
 """A layer holding less than this share of the cluster's largest layer is noise to ``top``."""
+TOP_PERCENTILE = 10.0
+"""``top`` reads the top as this percentile of its top layer's depths: on a flat top the
+layer is the top (a low percentile sits about 1.3 noise sigmas above it, on the safe side);
+on a rounded one (a rock) the layer spans the cap's upper 1-2 cm and the percentile stays
+within millimetres of the pole, where a median would sit a centimetre below it."""
 
 
 @dataclass(frozen=True)
@@ -166,7 +172,8 @@ def graded_clusters(points_p, params: ScanParams, d_ob, image: bool = False) -> 
 
 def top_depth(depths: np.ndarray) -> float:
     """The depth of a cluster's top (m): its shallowest TOP_LAYER_M layer that holds at
-    least TOP_MIN_SHARE of the points of its fullest layer, as the median of that layer's
+    least TOP_MIN_SHARE of the points of its fullest layer (with the next one if that is
+    as full: a flat top cut by a layer edge), read as the TOP_PERCENTILE of that layer's
     points (see the module docstring)."""
     d = np.asarray(depths, float)
     bins = np.floor((d - d.min()) / TOP_LAYER_M).astype(int)
@@ -175,7 +182,7 @@ def top_depth(depths: np.ndarray) -> float:
     # the layer and its neighbour below: a flat top cut by a layer edge keeps all its points
     layer = (bins == first) | ((bins == first + 1) & (counts[min(first + 1, counts.size - 1)]
                                                       >= TOP_MIN_SHARE * counts.max()))
-    return float(np.median(d[layer]))
+    return float(np.percentile(d[layer], TOP_PERCENTILE))
 
 
 def paper(points_p, *, params: ScanParams) -> Assessment:

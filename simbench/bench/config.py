@@ -296,16 +296,21 @@ class ErrorCosts(Frozen):
 
 
 class SweepHeightPitch(ChainConfig, BenchmarkTops):
-    """Camera height x pitch x sea state over flat obstacle tops: by default tops whose true
-    depths straddle the risk thresholds (``scenes.layout.threshold_layout``, a third in each
-    level), or the paper's Table II benchmark tops (``scenario = "table2"``)."""
+    """Camera height x pitch x sea state over obstacle tops: by default flat tops whose true
+    depths straddle the risk thresholds on a grid (``scenes.layout.threshold_layout``, a third
+    in each level); ``scenario = "family"``: a seeded member of the procedural family per case
+    (``scenes.layout.family_layout``: boxes and rocks straddling the thresholds, pillars
+    piercing the surface, low debris, at random ranges and bearings); or the paper's Table II
+    benchmark tops (``scenario = "table2"``)."""
 
     kind: Literal["sweep_height_pitch"] = "sweep_height_pitch"
     name: str = "sweep_height_pitch"
     seed: int = Field(0, ge=0, le=2**32 - 1)
-    scenario: Literal["thresholds", "table2"] = "thresholds"
-    tops_per_level: int = Field(3, ge=1, le=9, description="thresholds scenario: tops in each "
-                                "true level (DEADZONE / SEMISAFE / SAFE)")
+    scenario: Literal["family", "thresholds", "table2"] = "thresholds"
+    tops_per_level: int = Field(3, ge=1, le=9, description="family and thresholds scenarios: "
+                                "tops in each true level (DEADZONE / SEMISAFE / SAFE)")
+    pillars: int = Field(2, ge=0, le=6, description="family scenario: pillars piercing the surface")
+    debris: int = Field(2, ge=0, le=6, description="family scenario: low debris on the seabed")
     assessors: Assessors = Field(("paper", "top"), description="risk assessors "
                                  "(simbench.risk_assessors) each method's points go through")
     costs: ErrorCosts = ErrorCosts()
@@ -327,14 +332,17 @@ class SweepHeightPitch(ChainConfig, BenchmarkTops):
 
 
 class DemoConfig(ChainConfig):
-    """``simbench demo --config FILE``: the harbor demo's frames and algorithms. Frame times
-    need the 2 s IMU window before them."""
+    """``simbench demo --config FILE``: the demo's preset (its water picks the obstacle
+    layout), frames and algorithms. Frame times need the 2 s IMU window before them. Each
+    heave estimator's R_h is recorded per frame; the first one's is the R_h the chain uses."""
 
+    preset: PresetName = "harbor"
     seed: int = Field(0, ge=0, le=2**32 - 1)
     frame_times_s: tuple[Annotated[float, Field(ge=2.0, le=60.0)], ...] = Field(
         (4.0, 6.0, 8.0), min_length=1, max_length=20)
     resolution: MatchedResolution = (848, 480)
     assessors: Assessors = ("paper", "top")
+    heave_estimators: HeaveEstimators = ("algorithm1_debiased",)
     costs: ErrorCosts = ErrorCosts()
 
 

@@ -302,6 +302,139 @@ def threshold_layout(deadzone_max_m: float, safe_min_m: float, seed: int = 0, pe
                   lay.seabed_texture_seed, lay.extent)
 
 
+FAMILY_KINDS = ("box", "rock", "pillar", "debris")
+"""What a procedural family (``family_layout``) draws: boxes and rocks with tops straddling
+the risk thresholds, pillars that pierce the surface, low debris on the seabed."""
+FAMILY_RANGES_M = (0.45, 1.2)
+"""Horizontal ranges of a family's underwater obstacles from the camera's foot (m): where a
+D435i a few cm above the water sees tops through it (the paper's Table II: 0.42-0.83 m).
+Farther, the stereo depth of a top fails in calm water too (measured with ``multirow`` on
+this family: median error +107 % at 1.2-1.6 m at 424 x 240, +20 % at 848 x 480), and a
+verdict there grades the matcher, not the depth correction."""
+FAMILY_PILLAR_RANGES_M = (0.5, 2.5)
+"""Pillars stand out of the water, seen farther: out to the paper's scan range (m)."""
+FAMILY_BEARINGS_DEG = (-35.0, 12.0)
+"""Bearings of a family's obstacles (deg, + left): inside the field a matcher searching 128 px
+of disparity matches at 424 x 240 (its left 128 columns, beyond about +20 deg, see nothing in
+the right image; the right image edge is at -43.5 deg)."""
+FAMILY_GAP_M = 0.06
+"""Least horizontal clearance between a family's obstacles (m): a stereo matcher's window
+bridges narrower gaps, merging neighbours into one cluster."""
+
+
+FAMILY_MARGIN_M = 0.02
+"""How far from a risk threshold a family's straddling tops lie at most (m)."""
+
+
+def family_depths(deadzone_max_m: float, safe_min_m: float, seed: int = 0, per_level: int = 3,
+                  margin_m: float = FAMILY_MARGIN_M, gap_m: float = 0.002) -> np.ndarray:
+    """Top depths (m) straddling both risk thresholds closely: ``per_level`` just inside
+    DEADZONE ([deadzone_max - margin, deadzone_max - gap]), ``per_level`` SEMISAFE, each
+    within ``margin_m`` of one threshold or the other (a fair coin), and ``per_level`` just
+    inside SAFE ([safe_min + gap, safe_min + margin]); seeded, shuffled. Every top is where a
+    depth error of a few percent changes its level: a verdict over them has power against
+    small biases (a top mid-band tells nothing)."""
+    if not 0 < deadzone_max_m + 2 * gap_m < safe_min_m:
+        raise ValueError(f"need 0 < deadzone_max_m < safe_min_m, got {deadzone_max_m}, {safe_min_m}")
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0xFA3]))
+    half = (safe_min_m - deadzone_max_m) / 2
+    m_in = min(margin_m, half)
+    dead = rng.uniform(max(deadzone_max_m - margin_m, 0.01), deadzone_max_m - gap_m, per_level)
+    lower = rng.uniform(deadzone_max_m + gap_m, deadzone_max_m + m_in, per_level)
+    upper = rng.uniform(safe_min_m - m_in, safe_min_m - gap_m, per_level)
+    semi = np.where(rng.uniform(size=per_level) < 0.5, lower, upper)
+    safe = rng.uniform(safe_min_m + gap_m, safe_min_m + margin_m, per_level)
+    depths = np.concatenate([dead, semi, safe])
+    return depths[rng.permutation(depths.size)]
+
+
+def _family_obstacle(kind: str, obj_id: int, rng: np.random.Generator, top_depth: float,
+                     seabed: float, xy, albedo: float, tex: int) -> Obstacle:
+    """One family obstacle at plan position ``xy`` (m, W). box: a 5-10 cm top at
+    ``top_depth``, any yaw, on the seabed; rock: an ellipsoid resting on the seabed with its
+    pole at ``top_depth``, 0.8-1.2 times as wide as high (radii at most 6 cm); pillar: radius 3-6 cm from the seabed
+    to 5-30 cm above the water; debris: a 5-12 cm flat box or rock 2-6 cm high on the seabed."""
+    yaw = float(rng.uniform(-math.pi, math.pi))
+    if kind == "box":
+        side = rng.uniform(0.05, 0.10, 2)
+        return _on_seabed_box(obj_id, xy, -top_depth, seabed, side, yaw, albedo, tex)
+    if kind == "rock":
+        rz = (seabed - top_depth) / 2.0
+        r = np.minimum(rz * rng.uniform(0.8, 1.2, 2), 0.06)
+        return Obstacle(obj_id, "rock", (xy[0], xy[1], -seabed + rz), (r[0], r[1], rz), yaw, albedo, tex)
+    if kind == "pillar":
+        radius, top = rng.uniform(0.03, 0.06), rng.uniform(0.05, 0.3)
+        return Obstacle(obj_id, "pillar", (xy[0], xy[1], (top - seabed) / 2.0),
+                        (radius, radius, top + seabed), 0.0, albedo, tex)
+    if kind == "debris":
+        height, side = rng.uniform(0.02, 0.06), rng.uniform(0.05, 0.12, 2)
+        if rng.uniform() < 0.5:
+            return _on_seabed_box(obj_id, xy, -seabed + height, seabed, side, yaw, albedo, tex)
+        return Obstacle(obj_id, "rock", (xy[0], xy[1], -seabed + height / 2.0),
+                        (side[0] / 2.0, side[1] / 2.0, height / 2.0), yaw, albedo, tex)
+    raise ValueError(f"kind: must be one of {', '.join(FAMILY_KINDS)}, got {kind!r}")
+
+
+def family_layout(deadzone_max_m: float, safe_min_m: float, seed: int | np.random.SeedSequence = 0,
+                  per_level: int = 3, seabed_depth: float = 0.45, pillars: int = 1, debris: int = 1,
+                  ranges_m: tuple[float, float] = FAMILY_RANGES_M,
+                  bearings_deg: tuple[float, float] = FAMILY_BEARINGS_DEG,
+                  gap_m: float = FAMILY_GAP_M) -> Layout:
+    """A seeded member of the procedural scenario family (FAMILY_KINDS): 3 x ``per_level``
+    boxes and rocks (a fair coin each) whose tops straddle the two risk thresholds
+    (``family_depths``: as many truly DEADZONE, SEMISAFE and SAFE, all within 2 cm of a
+    threshold), ``pillars`` pillars
+    piercing the surface (truly DEADZONE) and ``debris`` low debris (truly SAFE), placed
+    uniformly over the ``ranges_m`` x ``bearings_deg`` sector at least ``gap_m`` apart
+    (m, deg; + left). ``kinds()`` of the result names each id's family kind. Ids 1..N:
+    the straddling tops first, then pillars, then debris."""
+    if not 0 < ranges_m[0] < ranges_m[1] or not bearings_deg[0] < bearings_deg[1]:
+        raise ValueError(f"need 0 < ranges_m[0] < ranges_m[1] and bearings_deg[0] < bearings_deg[1], "
+                         f"got {ranges_m}, {bearings_deg}")
+    ss = _seed_sequence(seed)
+    rng = _children(ss, 4)
+    depths = family_depths(deadzone_max_m, safe_min_m, int(rng.integers(2**31)), per_level)
+    kinds = [("box", "rock")[int(rng.integers(2))] for _ in depths] + ["pillar"] * pillars + \
+        ["debris"] * debris
+    tops = list(depths) + [0.0] * (pillars + debris)
+    albedo, tex, sea_albedo, sea_tex = _appearance(ss, len(kinds))
+    lo, hi = np.radians(bearings_deg)
+    for _ in range(100):  # a draw that paints itself into a corner starts over
+        placed: list[Obstacle] = []
+        for i, (kind, top) in enumerate(zip(kinds, tops)):
+            reach = (ranges_m[0], max(ranges_m[1], FAMILY_PILLAR_RANGES_M[1])) if kind == "pillar" else ranges_m
+            for _ in range(200):
+                r, b = rng.uniform(*reach), rng.uniform(lo, hi)
+                ob = _family_obstacle(kind, i + 1, rng, float(top), seabed_depth,
+                                      (r * math.cos(b), r * math.sin(b)), float(albedo[i]), int(tex[i]))
+                if not any(overlap(ob, other, gap_m) for other in placed):
+                    placed.append(ob)
+                    break
+            else:
+                break
+        if len(placed) == len(kinds):
+            break
+    else:
+        raise ValueError(f"family_layout: cannot place {len(kinds)} obstacles {gap_m} m apart in "
+                         f"ranges {ranges_m} m x bearings {bearings_deg} deg; use fewer")
+    extent = _extent_around(placed, (-0.5, 3.0, -1.5, 1.5))
+    return Layout("family", seabed_depth, tuple(placed), sea_albedo, sea_tex, extent)
+
+
+def family_kinds(layout: Layout) -> dict[int, str]:
+    """{id: family kind} of a ``family_layout``: 'pillar' if it pierces the surface, 'debris'
+    if its top lies within 6 cm of the seabed, else its shape ('box' or 'rock')."""
+    out = {}
+    for o in layout.obstacles:
+        if o.crosses_surface:
+            out[o.obj_id] = "pillar"
+        elif o.top_z + layout.seabed_depth <= 0.06 + 1e-9:
+            out[o.obj_id] = "debris"
+        else:
+            out[o.obj_id] = o.kind
+    return out
+
+
 def fig11_layout(seed: int | np.random.SeedSequence = 0) -> Layout:
     """A scene like the paper's Fig. 11 in the 0.4 m deep pool (ids as in the paper).
 

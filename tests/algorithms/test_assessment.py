@@ -86,3 +86,20 @@ def test_no_risky_point_no_detection_and_nan_is_no_point():
         got = assessor(pts, params=PAPER_SCAN)
         assert got.detections == () and (got.labels == -1).all()
         assert got.labels.shape == pts.shape[:2]
+
+
+def test_top_depth_of_a_rounded_cap_stays_at_its_pole():
+    """A rock's cap (an ellipsoid seen from the side, pole 10 cm deep, radii 6 / 6 / 15 cm):
+    the points fill its upper layer from the pole down, so the layer's median sits about a
+    centimetre below the pole; top_depth reads within 3 mm of it (on the safe side of a
+    threshold the median would cross)."""
+    rng = np.random.default_rng(0)
+    u = rng.uniform(0.0, 1.0, 4000)
+    z = 0.10 + 0.15 * (1 - u)          # uniform in height over the upper 15 cm of the cap
+    z = z[z < 0.10 + 0.15]
+    got = top_depth(z)
+    assert abs(got - 0.10) < 0.003
+    assert np.median(z[z < 0.12]) - 0.10 > 0.008  # what a layer median would have read
+    # a flat top under 2 mm noise: within 3 mm, never deeper than the top by more than 1 mm
+    flat = 0.15 + rng.normal(0, 0.002, 500)
+    assert -0.003 < top_depth(flat) - 0.15 < 0.001

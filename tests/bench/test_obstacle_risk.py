@@ -56,8 +56,8 @@ BIASED = {"raw": "raw", "x0.9": f"{FIX}:exact_shallow_10pct", "x1.1": f"{FIX}:ex
 @pytest.fixture(scope="module")
 def regression_sweep(tmp_path_factory):
     """The committed regression suite's rendered cases (experiments/regression.toml, motion
-    cases left out) with the biased methods beside exact and eq5: ~490 judged obstacles a
-    method, the same obstacles for all."""
+    cases left out: 40 cases of the procedural family, ~550 judged obstacles a method) with
+    the biased methods beside exact: the same obstacles for all."""
     need_mitsuba()
     from pathlib import Path
 
@@ -69,76 +69,116 @@ def regression_sweep(tmp_path_factory):
     doc = tomllib.loads((Path(__file__).resolve().parents[2] / "experiments" / "regression.toml")
                         .read_text())
     doc["motion"] = {"presets": []}
-    doc["methods"] = ["exact", "eq5", *BIASED.values()]
+    doc["methods"] = ["exact", *BIASED.values()]
     return run_experiment(parse_experiment(doc), tmp_path_factory.mktemp("suite"), workers=2)
 
 
-def test_the_suite_grades_enough_obstacles_for_power(regression_sweep):
+TOP = ("verdict", "top")
+
+
+def _kinds(run) -> dict:
+    return {(h, int(k)): v for h, c in run["cases"].items() for k, v in c["metrics"]["kinds"].items()}
+
+
+def test_the_suite_grades_enough_obstacles_of_every_kind(regression_sweep):
+    from collections import Counter
+
     from simbench.bench.stats import graded_obstacles
 
-    for c in regression_sweep["cases"].values():
-        assert c["metrics"]["true_levels"] == [6, 6, 6]
-    assert len(graded_obstacles(regression_sweep, "exact", ("verdict", "top"))) >= 480
+    graded = graded_obstacles(regression_sweep, "exact", TOP)
+    assert len(graded) >= 500
+    kinds = _kinds(regression_sweep)
+    per_kind = Counter(kinds[k] for k in graded)
+    print(per_kind)
+    assert per_kind["box"] >= 150 and per_kind["rock"] >= 150
+    assert per_kind["pillar"] >= 30 and per_kind["debris"] >= 30
+    levels = Counter(t for t, _ in graded.values())
+    assert min(levels.values()) >= 120          # every true level well represented
 
 
-POWERED = ("raw", "x1.2", "/1.333")
-"""The biased methods whose extra cost the suite resolves at p < 0.01 (measured p: 1e-4,
-8e-4, 0.005); x0.9, x1.1 and Eq. 5 with n = 1.30 cost more too (+1.3, +0.9, +0.9 a case on
-22.6) but at p = 0.04, 0.16, 0.04: 30 cases cannot resolve them yet."""
+def test_truth_through_top_is_never_false_safe_and_paper_is_on_flat_and_rounded_tops(regression_sweep):
+    """The true depth field through ``top``: no judged obstacle whose top lies at least 1 cm
+    from a threshold is graded safer than it is (measured: 1 of 552 graded safer at all, a
+    rock 2 mm above a threshold). Through ``paper`` (D_ob = the cluster's mean) a box or a rock
+    top just inside a level reads below it: a finding about the paper's rule, per kind."""
+    from collections import Counter
+
+    from simbench.bench.stats import graded_obstacles
+
+    dead, safe = depth_thresholds(PAPER_SCAN.heave_range, PAPER_SCAN.draft_change,
+                                  PAPER_SCAN.draft, PAPER_SCAN.safety_coefficient)
+    depth = {(h, int(ob)): d for h, c in regression_sweep["cases"].items()
+             for ob, d in c["metrics"]["top_depths_m"].items()}
+    clear = {k for k, d in depth.items() if min(abs(d - dead), abs(d - safe)) >= 0.01}
+    top = graded_obstacles(regression_sweep, "truth", TOP)
+    paper = graded_obstacles(regression_sweep, "truth", ("verdict", "paper"))
+    assert len(clear & set(top)) > 150
+    assert [k for k in clear & set(top) if top[k][1] > top[k][0]] == []
+    assert sum(p > t for t, p in top.values()) <= 0.01 * len(top)
+    kinds = _kinds(regression_sweep)
+    safer = Counter(kinds[k] for k in clear & set(paper) if paper[k][1] > paper[k][0])
+    print("truth through paper, graded safer, per kind:", dict(safer), "of", len(clear & set(paper)))
+    assert safer["box"] > 20 and safer["rock"] > 20
 
 
-@pytest.mark.parametrize("name", [n for n in BIASED if n not in POWERED])
-def test_a_small_bias_is_never_significantly_cheaper_than_exact(regression_sweep, name):
+SHALLOW = ("raw", "x0.9", "/1.333", "eq5 n=1.30")
+DEEP = ("x1.1", "x1.2")
+"""raw reads far too shallow (no refraction correction) but, graded per obstacle, its points
+scatter both ways; the others are exact scaled (or Eq. 5 with n = 1.30, about 3 % shallow)."""
+
+
+@pytest.mark.parametrize("name", DEEP + ("raw",))
+def test_a_deep_bias_or_no_correction_costs_significantly_more_than_exact(regression_sweep, name):
+    """Through the ``top`` assessor, paired over the suite's 40 cases: the cost (5 per
+    false-safe obstacle, 1 per false alarm and per false detection) of a method that reads
+    deeper than exact, or of raw, is higher than exact's with a sign-flip permutation
+    p < 0.01 and the 95 % bootstrap interval of the difference above 0 (measured p: x 1.1
+    5e-4, x 1.2 and raw 1e-4)."""
     from simbench.bench.chain.verdict import COSTS
     from simbench.bench.stats import case_costs, paired_cost
 
-    where = ("verdict", "top")
-    got = paired_cost(case_costs(regression_sweep, "exact", where, COSTS),
-                      case_costs(regression_sweep, BIASED[name], where, COSTS))
+    got = paired_cost(case_costs(regression_sweep, BIASED[name], TOP, COSTS),
+                      case_costs(regression_sweep, "exact", TOP, COSTS))
     print(name, got)
-    assert got.p_greater > 0.05
-
-
-@pytest.mark.parametrize("name", POWERED)
-def test_a_biased_method_costs_significantly_more_than_exact(regression_sweep, name):
-    """Through the ``top`` assessor, paired over the same 30 cases (~490 obstacles): every
-    biased method's cost (5 per false-safe obstacle, 1 per false alarm and per false
-    detection) is higher than exact's, with a sign-flip permutation p < 0.01 and the 95 %
-    bootstrap interval of the difference above 0."""
-    from simbench.bench.chain.verdict import COSTS
-    from simbench.bench.stats import case_costs, paired_cost
-
-    where = ("verdict", "top")
-    got = paired_cost(case_costs(regression_sweep, BIASED[name], where, COSTS),
-                      case_costs(regression_sweep, "exact", where, COSTS))
-    print(name, got)
-    assert got.n == 30
+    assert got.n == 40
     assert got.difference > 0 and got.interval[0] > 0 and got.p_greater < 0.01
 
 
-def test_truth_through_top_is_never_false_safe_away_from_the_thresholds(regression_sweep):
-    """The true depth field through ``top``: no obstacle whose top lies at least 1 cm from a
-    threshold, and is in view (not hidden behind another), is graded safer than it is;
-    through ``paper`` (D_ob = the mean over the cluster) many are: a finding about the
-    paper's rule."""
-    from simbench.bench.stats import graded_obstacles
+@pytest.mark.parametrize("name", list(BIASED))
+def test_a_bias_makes_significantly_more_of_its_own_error_and_fewer_of_the_other(regression_sweep, name):
+    """Both sides of the verdict see a bias, obstacle by obstacle (McNemar, p < 0.01): a
+    method reading shallower than exact grades significantly more obstacles more dangerous
+    than they are and fewer safer; one reading deeper the reverse; raw (points scattered both
+    ways) makes significantly more of both (measured p <= 3e-8 everywhere)."""
+    from simbench.bench.stats import paired_methods
 
-    depth = {}
-    for h, c in regression_sweep["cases"].items():
-        seen = c["metrics"]["seen_top_depths_m"]
-        for ob, top_m in c["metrics"]["top_depths_m"].items():
-            if ob in seen and seen[ob] < top_m + 0.005:
-                depth[(h, int(ob))] = top_m
-    dead, safe = depth_thresholds(PAPER_SCAN.heave_range, PAPER_SCAN.draft_change,
-                                  PAPER_SCAN.draft, PAPER_SCAN.safety_coefficient)
-    clear = {k for k, d in depth.items() if min(abs(d - dead), abs(d - safe)) >= 0.01}
-    top = graded_obstacles(regression_sweep, "truth", ("verdict", "top"))
-    paper = graded_obstacles(regression_sweep, "truth", ("verdict", "paper"))
-    assert len(clear & set(top)) > 200
-    assert [k for k in clear & set(top) if top[k][1] > top[k][0]] == []
-    paper_safer = sum(paper[k][1] > paper[k][0] for k in clear & set(paper))
-    print("truth through paper: graded safer", paper_safer, "of", len(clear & set(paper)))
-    assert paper_safer > 20
+    m = BIASED[name]
+    more_fs = paired_methods(regression_sweep, m, "exact", "false_safe", TOP)
+    more_fa = paired_methods(regression_sweep, m, "exact", "false_alarm", TOP)
+    fewer_fs = paired_methods(regression_sweep, "exact", m, "false_safe", TOP)
+    fewer_fa = paired_methods(regression_sweep, "exact", m, "false_alarm", TOP)
+    print(name, more_fs, more_fa)
+    if name == "raw":
+        assert more_fs.p_greater < 0.01 and more_fa.p_greater < 0.01
+    elif name in SHALLOW:
+        assert more_fa.p_greater < 0.01 and fewer_fs.p_greater < 0.01
+    else:
+        assert more_fs.p_greater < 0.01 and fewer_fa.p_greater < 0.01
+
+
+@pytest.mark.parametrize("name", ("raw", "x0.9", "/1.333"))
+def test_with_symmetric_costs_a_shallow_bias_misgrades_significantly_more_than_exact(regression_sweep, name):
+    """With equal weights (the cost is then the misgraded share), a shallow-reading method
+    misgrades significantly more obstacles than exact (McNemar, p < 0.01; measured raw 7e-23,
+    x 0.9 0.003, / 1.333 8e-6). Under the default 5 : 1 weights it is cheaper than exact on
+    this chain: exact's verdict noise here (about 1 cm on a top at 424 x 240) is as large as
+    a 10 % margin, and a margin of about one noise sigma is what 5 : 1 pays for (the note
+    of issue 22). Eq. 5 with n = 1.30 (about 3 % shallow) misgrades more too, at p = 0.05."""
+    from simbench.bench.stats import paired_methods
+
+    got = paired_methods(regression_sweep, BIASED[name], "exact", "misgraded", TOP)
+    print(name, got)
+    assert got.difference > 0 and got.p_greater < 0.01
 
 
 def test_regress_fails_when_exact_is_swapped_for_depth_x_1_1(regression_sweep):

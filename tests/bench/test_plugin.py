@@ -126,7 +126,7 @@ def test_plugin_is_scored_beside_the_builtins_and_its_edits_are_caught(plugin, t
     # ... and the example's own regression suite fails on it
     res = simbench("regress", "--experiment", str(plugin / "regression.toml"), cwd=tmp_path)
     assert res.returncode == 1, res.stdout + res.stderr
-    assert "eq5_n130/error_ratio" in res.stdout and "REGRESSION" in res.stdout
+    assert "eq5_n130/pooled_median_error_ratio" in res.stdout and "REGRESSION" in res.stdout
 
 
 def test_plugin_assessor_is_scored_in_the_demo(plugin, tmp_path):

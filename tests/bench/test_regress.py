@@ -17,16 +17,18 @@ def _metrics(tmp_path, name):
 
 
 def test_compare_rules():
-    base = {"a/eq5/error_ratio_median": 0.02, "a/valid_fraction": 0.8,
+    base = {"suite/eq5/pooled_median_error_ratio": 0.02, "a/valid_fraction": 0.8,
             "a/eq5/risk/false_safe_rate": 0.1}
     same = regress.compare(base, dict(base))
     assert not regress.failed(same) and {v.verdict for v in same} == {"ok"}
-    worse = regress.compare(base, {**base, "a/eq5/error_ratio_median": 0.04, "a/valid_fraction": 0.9})
+    worse = regress.compare(base, {**base, "suite/eq5/pooled_median_error_ratio": 0.04, "a/valid_fraction": 0.9})
     verdicts = {v.metric: v.verdict for v in worse}
-    assert verdicts == {"a/eq5/error_ratio_median": "REGRESSION", "a/valid_fraction": "better",
+    assert verdicts == {"suite/eq5/pooled_median_error_ratio": "REGRESSION", "a/valid_fraction": "better",
                         "a/eq5/risk/false_safe_rate": "ok"}
-    # the paper's mean error ratio (one wrong top decides it) is reported, never compared
+    # the paper's mean error ratio (one wrong top decides it) and a case's own median are
+    # reported, never compared (their median over the cases is)
     assert regress.compare({"a/eq5/error_ratio": 0.02}, {"a/eq5/error_ratio": 0.5}) == []
+    assert regress.compare({"a/eq5/error_ratio_median": 0.02}, {"a/eq5/error_ratio_median": 0.5}) == []
     assert regress.failed(regress.compare(base, {"a/valid_fraction": 0.8,
                                                  "a/eq5/risk/false_safe_rate": 0.1}))  # missing
     assert "REGRESSION" in regress.table(worse)
@@ -44,7 +46,7 @@ def test_regress_catches_a_dropped_refraction_correction(tmp_path, monkeypatch):
     verdicts = regress.compare(baseline, broken)
     assert regress.failed(verdicts)
     bad = {v.metric for v in verdicts if v.verdict == "REGRESSION"}
-    assert any(m.endswith("eq5/error_ratio_median") for m in bad)
+    assert any(m.endswith("eq5/pooled_median_error_ratio") for m in bad)
 
 
 def test_a_baselines_own_tolerances_are_the_ones_compared():

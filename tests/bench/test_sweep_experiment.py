@@ -66,6 +66,23 @@ def test_demo_end_to_end(tmp_path):
         for h in by_assessor.values():
             assert h["false_safe_ci"][0] <= (h["false_safe_rate"] or 0) <= h["false_safe_ci"][1]
     assert "false-safe % [95 % CI]" in (tmp_path / "tables/demo_verdict.md").read_text()
+    # exact's verdict is what its depth error implies: an obstacle exact grades safer than it
+    # is either shows the matcher too few of its top's pixels to measure it, or exact's depth
+    # over its top reads at a level that is safer (never a level the depth does not say)
+    from simbench.algorithms.risk import assess
+    from simbench.bench.chain.scans import PAPER_SCAN
+
+    for f in metrics["frames"]:
+        pred = {ob: p for ob, _, p in f["verdict"]["exact"]["top"]["graded"]}
+        for o in f["obstacles"]:
+            assert o["top_pixels"] >= o["matched_top_pixels"] >= 0
+            if pred[o["id"]] > o["level"]:
+                d = o["top_depth_m"]["exact"]
+                if d == d:  # measured: its reading is of a safer level
+                    lv = assess(max(d, 0.0), f["heave_range_est"], f["draft_change_est"],
+                                PAPER_SCAN.draft, PAPER_SCAN.safety_coefficient)
+                    assert lv > o["level"], (o, d)
+    assert (tmp_path / "tables/demo_obstacles.md").is_file()
 
 
 def test_sweep_on_a_dask_cluster_matches_the_local_run(tmp_path):

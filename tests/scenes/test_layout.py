@@ -111,3 +111,52 @@ def test_random_layout_kinds_behave():
         for o in layout.obstacles:
             assert {"stone": o.dry, "pillar": o.crosses_surface,
                     "rock": o.underwater, "box": o.underwater}[o.kind]
+
+
+# ------------------------------------------------------------------ the procedural family
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+from simbench.scenes.layout import (FAMILY_BEARINGS_DEG, FAMILY_GAP_M, FAMILY_PILLAR_RANGES_M,  # noqa: E402
+                                    FAMILY_RANGES_M, family_kinds, family_layout, overlap)
+
+DEAD, SAFE = 0.1145, 0.1795
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), per_level=st.integers(1, 4), pillars=st.integers(0, 2),
+       debris=st.integers(0, 2))
+def test_a_family_member_has_its_kinds_levels_and_spacing(seed, per_level, pillars, debris):
+    lay = family_layout(DEAD, SAFE, seed, per_level, pillars=pillars, debris=debris)
+    kinds = family_kinds(lay)
+    assert len(lay.obstacles) == 3 * per_level + pillars + debris
+    assert list(kinds.values()).count("pillar") == pillars
+    assert list(kinds.values()).count("debris") == debris
+    tops = [-o.top_z for o in lay.obstacles if kinds[o.obj_id] in ("box", "rock")]
+    # the straddling tops: as many in each level, each within 2 cm of a threshold
+    assert sum(t <= DEAD for t in tops) == sum(t >= SAFE for t in tops) == per_level
+    assert all(min(abs(t - DEAD), abs(t - SAFE)) <= 0.02 + 1e-9 for t in tops)
+    assert all(min(abs(t - DEAD), abs(t - SAFE)) >= 0.002 - 1e-9 for t in tops)
+    for o in lay.obstacles:
+        k = kinds[o.obj_id]
+        r = math.hypot(*o.center[:2])
+        b = math.degrees(math.atan2(o.center[1], o.center[0]))
+        hi = max(FAMILY_PILLAR_RANGES_M[1], FAMILY_RANGES_M[1]) if k == "pillar" else FAMILY_RANGES_M[1]
+        assert FAMILY_RANGES_M[0] - 1e-9 <= r <= hi + 1e-9
+        assert FAMILY_BEARINGS_DEG[0] <= b <= FAMILY_BEARINGS_DEG[1]
+        assert o.bottom_z == pytest.approx(-lay.seabed_depth)       # everything stands on the seabed
+        if k == "pillar":
+            assert o.crosses_surface
+        elif k == "debris":
+            assert -lay.seabed_depth < o.top_z <= -lay.seabed_depth + 0.06
+        else:
+            assert o.underwater
+    obs = lay.obstacles
+    assert not any(overlap(a, b, FAMILY_GAP_M - 1e-9) for i, a in enumerate(obs) for b in obs[i + 1:])
+
+
+def test_a_family_member_is_its_seed():
+    a, b = family_layout(DEAD, SAFE, 7, 4), family_layout(DEAD, SAFE, 7, 4)
+    assert a == b and family_layout(DEAD, SAFE, 8, 4) != a
+    with pytest.raises(ValueError, match="cannot place"):
+        family_layout(DEAD, SAFE, 0, 9, pillars=6, debris=6, ranges_m=(0.5, 0.7))

@@ -7,11 +7,12 @@ matches (mostly seabed or water). A true obstacle in view that no detection matc
 not flagged and counts as graded SAFE, because that is what the boat does with it; one
 that several match takes the most dangerous of their levels.
 
-Obstacles judged: every obstacle with an underwater part that the camera sees on at least
-as many truth pixels as an obstacle needs (``min_points_for``: the paper's 40 at 848 x 480,
-10 at 424 x 240) and at least MIN_HIT_PIXELS,
-whose footprint reaches within the scan's range. A smaller one no assessor could report. Its true level grades its top's true
-depth with the TRUE dynamic allowance (``true_params``).
+Obstacles judged: every obstacle whose true level the camera sees, on at least as many
+truth pixels as an obstacle needs (``min_points_for``: the paper's 40 at 848 x 480, 10 at
+424 x 240; at least MIN_HIT_PIXELS) lying on it under water at a true depth of that level,
+and whose footprint reaches within the scan's range. One that shows fewer (a far top seen on
+a few pixels above its SAFE faces) no depth image could grade. Its true level grades its
+top's true depth with the TRUE dynamic allowance (``true_params``).
 
 Headline, over the obstacles judged: the 3x3 confusion [true][predicted]; false-safe rate
 (graded safer than true, among the not truly SAFE); false-alarm rate (graded more dangerous
@@ -31,7 +32,7 @@ import numpy as np
 from simbench.algorithms.assessment import Assessment, min_points_for
 from simbench.algorithms.camera import StereoRig, to_paper_frame
 from simbench.algorithms.detection import ScanParams
-from simbench.algorithms.risk import SafetyLevel
+from simbench.algorithms.risk import SafetyLevel, assess
 from simbench.bench.chain.scans import MIN_HIT_PIXELS
 from simbench.bench.chain.scoring import true_obstacle_levels
 from simbench.bench.stats import wilson
@@ -41,20 +42,28 @@ COSTS = {"false_safe": 5.0, "false_alarm": 1.0}
 """Default cost of each error per obstacle: a missed danger is costlier than a detour."""
 
 
-def judged_obstacles(layout: Layout, object_ids: np.ndarray, rig: StereoRig,
+def judged_obstacles(layout: Layout, object_ids: np.ndarray, true_depth_p: np.ndarray, rig: StereoRig,
                      true_params: ScanParams) -> dict[int, SafetyLevel]:
-    """{id: true level} of the underwater obstacles in view (truth ids) whose footprint
-    reaches within the scan's range of the rig's P origin (``true_params``: the true R_h,
-    D_change, D_draft, S_c and the scan range)."""
+    """{id: true level} of the underwater obstacles in view that show their true level: at
+    least as many truth pixels as an obstacle needs (``min_points_for``, and MIN_HIT_PIXELS)
+    lie on the obstacle under water at a true depth of that level (``true_depth_p`` (H, W):
+    the true depth in P, m, NaN where the truth has none), and its footprint reaches within
+    the scan's range of the rig's P origin (``true_params``: the true R_h, D_change, D_draft,
+    S_c and the scan range). A DEADZONE box whose top the camera sees on 3 pixels shows the
+    boat only its SAFE faces: no depth image can grade it, so it is not judged."""
     ids = np.asarray(object_ids)
-    counts = np.bincount(ids.ravel())
+    z = np.asarray(true_depth_p, float)
+    under = np.isfinite(z) & (z >= 0.0)
+    level = np.full(ids.shape, -1)
+    level[under] = assess(z[under], true_params.heave_range, true_params.draft_change,
+                          true_params.draft, true_params.safety_coefficient)
     need = max(MIN_HIT_PIXELS, min_points_for(true_params, ids.shape))
-    seen = {int(k) for k in np.flatnonzero(counts >= need) if k}
     levels = true_obstacle_levels(layout, true_params)
+    shown = {k for k, v in levels.items() if np.count_nonzero((ids == k) & (level == int(v))) >= need}
     near = {o.obj_id for o in layout.obstacles
             if np.hypot(*to_paper_frame(np.array(o.center), rig)[:2]) - o.footprint_radius
             <= true_params.max_range}
-    return {k: v for k, v in levels.items() if k in seen and k in near}
+    return {k: v for k, v in levels.items() if k in shown and k in near}
 
 
 def associate(assessment: Assessment, object_ids: np.ndarray,

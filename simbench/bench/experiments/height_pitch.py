@@ -39,18 +39,23 @@ from simbench.bench.config import SurfaceRule
 from simbench.algorithms.risk import depth_thresholds
 from simbench.bench.chain.scoring import (confusion, finite_json, obstacle_confusion,
                                           predicted_obstacle_levels, true_obstacle_levels)
-from simbench.scenes.layout import benchmark_layout, threshold_layout
+from simbench.scenes.layout import benchmark_layout, family_kinds, family_layout, threshold_layout
 
 TASK = "simbench.bench.experiments.height_pitch:run_case"
 
 
 def _layout(cfg: dict):
-    """The case's tops: straddling the paper's risk thresholds, or Table II's benchmarks."""
+    """The case's obstacles: a member of the procedural family (``family_layout``), flat tops
+    straddling the paper's risk thresholds on a grid, or Table II's benchmarks."""
     b = cfg["benchmarks"]
+    dead, safe = depth_thresholds(PAPER_SCAN.heave_range, PAPER_SCAN.draft_change,
+                                  PAPER_SCAN.draft, PAPER_SCAN.safety_coefficient)
+    if cfg["scenario"] == "family":
+        return family_layout(dead, safe, cfg["case_seed"], cfg["tops_per_level"],
+                             seabed_depth=b["seabed_depth_m"], pillars=cfg["pillars"],
+                             debris=cfg["debris"])
     if cfg["scenario"] == "thresholds":
-        dead, safe = depth_thresholds(PAPER_SCAN.heave_range, PAPER_SCAN.draft_change,
-                                      PAPER_SCAN.draft, PAPER_SCAN.safety_coefficient)
-        return threshold_layout(dead, safe, cfg["layout_seed"], cfg["tops_per_level"],
+        return threshold_layout(dead, safe, cfg["case_seed"], cfg["tops_per_level"],
                                 seabed_depth=b["seabed_depth_m"], top_size=b["top_size_m"])
     return benchmark_layout(np.array(b["depths_m"]), np.array(b["ranges_m"]),
                             np.array(b["bearings_rad"]), top_size=b["top_size_m"],
@@ -61,8 +66,9 @@ def _frame(cfg: dict):
     layout = _layout(cfg)
     rig = StereoRig.d435i(cfg["height_m"], np.radians(cfg["pitch_deg"]),
                           resolution=tuple(cfg["resolution"]))
-    wave = jonswap_sea(cfg["sea"]["hs_m"], cfg["sea"]["tp_s"], cfg["seed"])
-    return layout, rig, render_frame(layout, rig, wave, cfg["time_s"], cfg["spp"], cfg["seed"])
+    seed = cfg["case_seed"] if cfg["scenario"] != "table2" else cfg["seed"]
+    wave = jonswap_sea(cfg["sea"]["hs_m"], cfg["sea"]["tp_s"], seed)
+    return layout, rig, render_frame(layout, rig, wave, cfg["time_s"], cfg["spp"], seed)
 
 
 def run_case(cfg: dict, case_dir: Path) -> dict:
@@ -82,6 +88,7 @@ def run_case(cfg: dict, case_dir: Path) -> dict:
     levels = true_obstacle_levels(layout, PAPER_SCAN)
     out["true_levels"] = [int(np.sum(np.array(list(levels.values())) == k)) for k in range(3)]
     out["top_depths_m"] = {str(o.obj_id): float(-o.top_z) for o in layout.obstacles if o.bottom_z < 0}
+    out["kinds"] = {str(k): v for k, v in family_kinds(layout).items()}
     # the shallowest true depth the camera sees of each obstacle (its top, unless hidden)
     seen_p = to_paper_frame(t.true_points, rig)[..., 2]
     out["seen_top_depths_m"] = {
@@ -96,7 +103,8 @@ def run_case(cfg: dict, case_dir: Path) -> dict:
                   "pixels": error_stats(c.depth[m][under], true_p[under]),
                   "risk": obstacle_confusion(levels, predicted),
                   "risk_pixels": confusion(true_p[under], c.depth[m][under], PAPER_SCAN)}
-    judged = judged_obstacles(layout, t.object_ids, rig, PAPER_SCAN)
+    true_depth = np.where(t.valid, to_paper_frame(t.true_points, rig)[..., 2], np.nan)
+    judged = judged_obstacles(layout, t.object_ids, true_depth, rig, PAPER_SCAN)
     costs = dict(cfg["costs"])
     graded = assessments(c, rig, cfg["assessors"], PAPER_SCAN)
     graded[TRUTH] = oracle_assessments(t.true_points, t.valid, rig, cfg["assessors"], PAPER_SCAN)

@@ -16,9 +16,10 @@ from simbench.io import file_stem, save_figure, write_table
 from simbench.bench.sweep.cases import Case, run_cases
 
 
-def layout_seed(seed: int, index: int) -> int:
-    """The obstacle layout's seed of case ``index``: each case draws its own tops (a verdict
-    pooled over cases then rests on distinct obstacles, not one layout seen again)."""
+def case_seed(seed: int, index: int) -> int:
+    """The seed of case ``index``: its obstacle layout and its sea's phases. Each case draws
+    its own (a verdict pooled over cases then rests on distinct obstacles in distinct seas,
+    not one layout or one wave field seen again)."""
     return int(np.random.SeedSequence([seed, index]).generate_state(1)[0])
 
 
@@ -31,10 +32,11 @@ def cases(cfg) -> list[Case]:
         for h in cfg.heights_m:
             for p in cfg.pitches_deg:
                 conf = {"height_m": h, "pitch_deg": p, "sea": sea.model_dump(), "seed": cfg.seed,
-                        "layout_seed": layout_seed(cfg.seed, len(out)),
+                        "case_seed": case_seed(cfg.seed, len(out)),
                         "time_s": cfg.time_s, "resolution": list(cfg.resolution), "spp": cfg.spp,
                         "matcher": cfg.matcher, "methods": list(cfg.methods), "benchmarks": bench,
                         "scenario": cfg.scenario, "tops_per_level": cfg.tops_per_level,
+                        "pillars": cfg.pillars, "debris": cfg.debris,
                         "surface": cfg.surface.model_dump(), "assessors": list(cfg.assessors),
                         "costs": cfg.costs.model_dump(), "code": code}
                 out.append(Case(conf, f"{sea.name} h={h * 100:g}cm pitch={p:g}deg"))
@@ -174,6 +176,7 @@ def _verdict_tables(out: Path, cfg, cs, results, per_case: dict) -> None:
             rows.append([meth, a, *headline_cells(h), "-" if er is None else round(100 * er, 2),
                          "-" if skill is None else round(skill, 2),
                          "-" if skill is None else ("yes" if skill > 0 else "NO")])
+    _kinds_table(out, cfg, per_case, len(cs))
     write_table(out, "sweep_verdict_pooled",
                 ["method", "assessor", *HEADLINE_COLUMNS, "median error ratio %",
                  "depth skill vs raw", "beats raw"], rows,
@@ -184,3 +187,31 @@ def _verdict_tables(out: Path, cfg, cs, results, per_case: dict) -> None:
 def _median_over(per_case: dict, meth: str, key: str) -> float | None:
     v = [x for c in per_case.values() if (x := _get(c["metrics"], meth, key)) is not None]
     return float(np.median(v)) if v else None
+
+
+def _kinds_table(out: Path, cfg, per_case: dict, n_cases: int) -> None:
+    """tables/sweep_verdict_kinds: the verdict pooled over the cells per obstacle kind (the
+    cases' ``kinds``: box, rock, pillar, debris), per method (``truth`` beside them) and
+    assessor: where an assessor's rule fails, and on what."""
+    from simbench.bench.chain.verdict import headline
+    from simbench.bench.stats import graded_obstacles
+
+    kinds = {(h, int(k)): v for h, c in per_case.items() for k, v in ((c["metrics"] or {}).get("kinds") or {}).items()}
+    rows = []
+    for meth in (*cfg.methods, TRUTH):
+        for a in cfg.assessors:
+            try:
+                graded = graded_obstacles({"cases": per_case}, meth, ("verdict", a))
+            except KeyError:
+                continue
+            for kind in sorted(set(kinds.values())):
+                m = np.zeros((3, 3), int)
+                for key, (t, p) in graded.items():
+                    if kinds.get(key) == kind:
+                        m[t, p] += 1
+                if m.sum():
+                    h = headline(m, 0, n_cases, dict(cfg.costs.model_dump()))
+                    rows.append([meth, a, kind, *headline_cells(h)[:3]])
+    write_table(out, "sweep_verdict_kinds", ["method", "assessor", "kind", *HEADLINE_COLUMNS[:3]], rows,
+                f"**The verdict per obstacle kind**, pooled over the {n_cases} cells (false "
+                "detections belong to no kind, see sweep_verdict_pooled).")

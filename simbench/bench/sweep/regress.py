@@ -35,7 +35,10 @@ TOLERANCES = (
     # width), which moves the matcher's pixels near edges. Each tolerance covers the largest
     # move measured between the native and sse42 paths on this suite (in parentheses; the
     # Hs 3 cm 'chop' cases move most), about twice it where that still means something
-    ("error_ratio_median", True, 0.01, 0.4),       # (0.041 on 0.20, chop)
+    # the median top error ratio of one case rests on its 3-8 visible tops: on the family's
+    # small tops at 424 x 240 one top flips it (0.06 -> 1.33 between native and sse42), so
+    # only the median over the suite's cases is compared (measured spread 0.004)
+    ("pooled_median_error_ratio", True, 0.01, 0.2),
     ("median_abs", True, 0.001, 0.01),             # m (0.00027)
     ("p95_abs", True, 0.002, 0.05),                # m (0.00099 on 0.37 m)
     ("risk_pixels/false_safe_rate", True, 0.08),   # (0.039)
@@ -49,9 +52,10 @@ TOLERANCES = (
     ("pooled_cost", True, 0.08),                   # per obstacle (0.039)
     ("pooled_false_detections_per_frame", True, 0.3),  # (0.1)
     ("valid_fraction", False, 0.02),               # (0.0022)
-    # scans: 3-6 clusters a case, one cluster moves precision by 0.17-0.33 (measured 0.33)
-    ("recall", False, 0.4),
-    ("precision", False, 0.4),
+    # scans: 1-6 clusters a case, one cluster moves a case's precision by up to 0.5 (measured
+    # 0.5): the means over the suite's cases are compared (one cluster moves them by 1/80)
+    ("pooled_mean_recall", False, 0.05),
+    ("pooled_mean_precision", False, 0.05),
     ("benchmarks_visible", False, 2.0),            # tops (1)
     ("false_clusters", True, 2.0),                 # (1)
 )
@@ -116,7 +120,8 @@ def pooled_risk(metrics: dict) -> dict:
       from the cases' ``risk.matrix`` (the per-pixel-selection rule);
     - ``{method: {'verdict': {assessor: {obstacles, pooled_false_safe_rate,
       pooled_false_alarm_rate, pooled_cost, pooled_false_detections_per_frame}}}}`` from the cases'
-      ``verdict`` (bench.chain.verdict), with the cost weights the cases used.
+      ``verdict`` (bench.chain.verdict), with the cost weights the cases used;
+    - the pooled case statistics of ``_pooled_case_stats``.
     """
     from simbench.bench.chain.verdict import headline
 
@@ -134,12 +139,40 @@ def pooled_risk(metrics: dict) -> dict:
         out.setdefault(method, {})["risk"] = {"obstacles": h["obstacles"],
                                               "pooled_false_safe_rate": h["false_safe_rate"],
                                               "pooled_false_alarm_rate": h["false_alarm_rate"]}
+    for method, v in _pooled_case_stats(metrics).items():
+        out.setdefault(method, {}).update(v)
     for method, by in pooled_headlines(metrics).items():
         for assessor, h in by.items():
             out.setdefault(method, {}).setdefault("verdict", {})[assessor] = {
                 "obstacles": h["obstacles"], "pooled_false_safe_rate": h["false_safe_rate"],
                 "pooled_false_alarm_rate": h["false_alarm_rate"], "pooled_cost": h["cost"],
                 "pooled_false_detections_per_frame": h["false_detections_per_frame"]}
+    return out
+
+
+def _pooled_case_stats(metrics: dict) -> dict:
+    """Per method, statistics over the cases of values that one case holds too few of to
+    compare: ``pooled_median_error_ratio`` (the median over the cases of their
+    ``error_ratio_median``) and, under ``scans/<scan>``, ``pooled_mean_precision`` and
+    ``pooled_mean_recall`` (the means over the cases that have them)."""
+    ratios: dict[str, list] = {}
+    scans: dict[tuple[str, str, str], list] = {}
+    for case in metrics["cases"].values():
+        m = case["metrics"] or {}
+        for method, entry in m.items():
+            if isinstance(entry, dict) and entry.get("error_ratio_median") is not None:
+                ratios.setdefault(method, []).append(entry["error_ratio_median"])
+        for method, by_scan in (m.get("scans") or {}).items():
+            for scan, v in by_scan.items():
+                for key in ("precision", "recall"):
+                    if v.get(key) is not None:
+                        scans.setdefault((method, scan, key), []).append(v[key])
+    out: dict = {}
+    for method, v in sorted(ratios.items()):
+        out.setdefault(method, {})["pooled_median_error_ratio"] = float(np.median(v))
+    for (method, scan, key), v in sorted(scans.items()):
+        out.setdefault("scans", {}).setdefault(method, {}).setdefault(scan, {})[
+            f"pooled_mean_{key}"] = float(np.mean(v))
     return out
 
 
