@@ -148,18 +148,59 @@ def _distribution(top: str) -> str | None:
     return f"{names[0]} {metadata.version(names[0])}"
 
 
+def scope(module: str) -> str:
+    """The package a code identity covers for code in ``module``: within simbench the layer
+    package holding it (``simbench.algorithms`` for every built-in stage: the layer imports
+    nothing else of simbench, the import-linter contract), for anything else its top-level
+    package (a plug-in's own package)."""
+    parts = module.split(".")
+    return ".".join(parts[:2]) if parts[0] == "simbench" and len(parts) > 2 else parts[0]
+
+
 def identity(stage: Stage, name: str) -> dict:
-    """What a config's ``name`` runs: its import path, package, distribution and source hash."""
+    """What a config's ``name`` runs: its import path, the package its identity covers
+    (``scope``), the distribution it comes from and that package's source hash. An edit to
+    simbench outside the algorithms layer (the CLI, the bench) changes no built-in's
+    identity, so it reruns no cached case."""
     fn = resolve(stage, name)
     module = getattr(fn, "__module__", None) or target_of(stage, name).partition(":")[0]
-    top = module.split(".")[0]
-    return {"target": f"{module}:{getattr(fn, '__qualname__', name)}", "package": top,
-            "distribution": _distribution(top), "source_sha256": source_hash(top)}
+    package = scope(module)
+    return {"target": f"{module}:{getattr(fn, '__qualname__', name)}", "package": package,
+            "distribution": _distribution(module.split(".")[0]), "source_sha256": source_hash(package)}
 
 
 def identities(stage: Stage, names) -> dict[str, dict]:
     """``{name: identity}`` for each name."""
     return {name: identity(stage, name) for name in names}
+
+
+RENDERED_CASE_CODE = ("simbench.wave", "simbench.scenes", "simbench.render", "simbench.bench.chain")
+"""The packages a rendered case runs besides its algorithms: the sea, the layout and hull,
+the renderer and truth, the chain that feeds the stages."""
+RENDERED_CASE_STACK = ("mitsuba", "drjit", "numpy", "scipy", "opencv-python-headless", "numba", "trimesh")
+MOTION_CASE_CODE = ("simbench.wave", "simbench.scenes", "simbench.bench.motion")
+MOTION_CASE_STACK = ("mujoco", "numpy", "scipy")
+
+
+def case_identity(task: str, packages: tuple[str, ...], stack: tuple[str, ...]) -> dict:
+    """The code identity of a case task beyond its stages (for cache keys and run metadata,
+    never baselines): the task's module and ``packages`` hashed (``source_hash``), the
+    versions of the ``stack`` distributions, and the render variant asked for
+    (SIMBENCH_VARIANT; the one used is in each case's metrics)."""
+    import os
+
+    module = task.partition(":")[0]
+    h = hashlib.sha256()
+    for top in (*packages, module):
+        h.update(top.encode() + b"\0" + source_hash(top).encode() + b"\0")
+    versions = {}
+    for dist in stack:
+        try:
+            versions[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            versions[dist] = None
+    return {"task": task, "packages": list(packages), "source_sha256": h.hexdigest()[:16],
+            "stack": versions, "variant_asked": os.environ.get("SIMBENCH_VARIANT")}
 
 
 # --- experiment kinds ---------------------------------------------------------------------

@@ -112,6 +112,63 @@ def test_case_keys_change_with_the_code_identity(monkeypatch):
     assert [c.hash for c in cases(plain)] == unchanged  # cases not using the edited code keep their key
 
 
+def _edited(monkeypatch, suffix: str):
+    """Make every read of the source file ending in ``suffix`` return edited bytes."""
+    from pathlib import Path
+
+    real = Path.read_bytes
+    monkeypatch.setattr(Path, "read_bytes", lambda self: real(self) + b"# edited\n"
+                        if self.as_posix().endswith(suffix) else real(self))
+
+
+@pytest.mark.parametrize("edited, reruns", [
+    ("simbench/cli.py", False), ("simbench/bench/sweep/regress.py", False),
+    ("simbench/bench/motion/heave_score.py", False),
+    ("simbench/algorithms/depth_methods.py", True), ("simbench/render/truth.py", True),
+    ("simbench/wave/__init__.py", True), ("simbench/bench/experiments/height_pitch.py", True)])
+def test_a_rendered_case_key_covers_exactly_the_code_it_runs(monkeypatch, edited, reruns):
+    """A built-in's identity hashes the algorithms layer only, a rendered case adds the sea,
+    scenes, renderer, chain and its task module: an edit to the CLI, to regress or to the
+    motion scoring reruns no rendered case; an edit to an algorithm, the renderer or the
+    task does."""
+    from simbench.bench.experiments.sweep_height_pitch import cases
+
+    cfg = parse_experiment({"kind": "sweep_height_pitch", "heights_m": [0.085], "pitches_deg": [30.0],
+                            "seas": [{"name": "calm"}]})
+    before = [c.hash for c in cases(cfg)]
+    _edited(monkeypatch, edited)
+    assert ([c.hash for c in cases(cfg)] != before) is reruns
+
+
+@pytest.mark.parametrize("edited, reruns", [("simbench/cli.py", False),
+                                            ("simbench/render/truth.py", False),
+                                            ("simbench/algorithms/heave.py", True),
+                                            ("simbench/bench/motion/simulate.py", True)])
+def test_a_motion_case_key_covers_exactly_the_code_it_runs(monkeypatch, edited, reruns):
+    from simbench.bench.config import MotionSuite
+    from simbench.bench.motion.suite import cases
+
+    motion = MotionSuite(presets=("pool",), seeds=(0,))
+    before = [c.hash for c in cases(motion)]
+    _edited(monkeypatch, edited)
+    assert ([c.hash for c in cases(motion)] != before) is reruns
+
+
+def test_no_committed_baseline_carries_a_code_identity():
+    """Baselines change when accepted numbers do: code identities key caches and sit in run
+    metadata, never in a committed baseline (nor in what ``--update`` writes)."""
+    from pathlib import Path
+
+    from simbench.bench.sweep import regress
+
+    root = Path(__file__).resolve().parents[2]
+    for path in (root / "experiments/baseline.json", root / "examples/plugin/baseline.json"):
+        doc = json.loads(path.read_text())
+        assert "code" not in doc and "source_sha256" not in path.read_text(), path
+    doc = regress.baseline_document({"a/median_abs": 0.1}, "x", {"cases": {}, "code": {"m": {}}})
+    assert "code" not in doc
+
+
 def test_a_third_party_experiment_kind_runs_through_the_entry_point_group(tmp_path, monkeypatch):
     from simbench.bench.runner import run_experiment
 

@@ -10,7 +10,8 @@ import numpy as np
 
 from simbench.bench.chain.pipeline import TRUTH, Chain
 from simbench.bench.chain.verdict import HEADLINE_COLUMNS, headline_cells
-from simbench.bench.registry import RISK_ASSESSOR, identities
+from simbench.bench.registry import (RENDERED_CASE_CODE, RENDERED_CASE_STACK, RISK_ASSESSOR,
+                                     case_identity, identities)
 from simbench.bench.experiments.height_pitch import TASK
 from simbench.io import file_stem, save_figure, write_table
 from simbench.bench.sweep.cases import Case, run_cases
@@ -26,7 +27,8 @@ def case_seed(seed: int, index: int) -> int:
 def cases(cfg) -> list[Case]:
     """One resolved case per (sea, height, pitch), in that order."""
     bench = cfg.benchmarks_si()
-    code = Chain.of(cfg).identities() | {"assessors": identities(RISK_ASSESSOR, cfg.assessors)}
+    code = Chain.of(cfg).identities() | {"assessors": identities(RISK_ASSESSOR, cfg.assessors),
+                                         "case": case_identity(TASK, RENDERED_CASE_CODE, RENDERED_CASE_STACK)}
     out = []
     for sea in cfg.seas:
         for h in cfg.heights_m:

@@ -24,7 +24,8 @@ from simbench.bench.motion.heave_score import (heave_truth_band, imu_window_inpu
                                                tracker_online)
 from simbench.bench.motion.simulate import simulate
 from simbench.bench.motion.truth import window_truth
-from simbench.bench.registry import HEAVE_ESTIMATOR, identities
+from simbench.bench.registry import (HEAVE_ESTIMATOR, MOTION_CASE_CODE, MOTION_CASE_STACK,
+                                     case_identity, identities)
 from simbench.bench.sweep.cases import Case
 from simbench.scenes import Hull, get_preset
 
@@ -33,7 +34,8 @@ TASK = "simbench.bench.motion.suite:run_case"
 
 def cases(motion) -> list[Case]:
     """One case per (preset, seed) of a ``MotionSuite`` config."""
-    code = {"heave_estimators": identities(HEAVE_ESTIMATOR, motion.heave_estimators)}
+    code = {"heave_estimators": identities(HEAVE_ESTIMATOR, motion.heave_estimators),
+            "motion_case": case_identity(TASK, MOTION_CASE_CODE, MOTION_CASE_STACK)}
     return [Case({"preset": p, "seed": s, "duration_s": motion.duration_s,
                   "windows_s": list(motion.windows_s), "step_s": motion.step_s,
                   "heave_estimators": list(motion.heave_estimators), "code": code},

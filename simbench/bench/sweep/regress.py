@@ -270,8 +270,9 @@ def read_baseline(path: Path) -> dict:
 def baseline_document(metrics: dict[str, float], experiment: str, run: dict | None = None,
                       cfg=None, rules: Rules = DEFAULT_RULES, made_by: dict | None = None) -> dict:
     """What ``--update`` writes: the metrics, the tolerances they are compared under, and
-    what produced them (simbench's version, render variants seen, resolution and spp, the
-    algorithms' code identities; ``made_by``: provenance's stack and machine facts)."""
+    what produced them (simbench's version, render variants seen, resolution and spp;
+    ``made_by``: provenance's stack and machine facts). Never the code identities: those key
+    caches and sit in each run's metadata; a baseline changes when accepted numbers do."""
     from simbench import __version__
 
     doc = {"experiment": experiment, "metrics": metrics, "simbench": __version__,
@@ -282,7 +283,6 @@ def baseline_document(metrics: dict[str, float], experiment: str, run: dict | No
     if run is not None:
         cases = run.get("cases", {}).values()
         doc["variants"] = sorted({(c["metrics"] or {}).get("variant", "") for c in cases} - {""})
-        doc["code"] = run.get("code", {})
     if cfg is not None:
         doc["resolution"], doc["spp"] = list(cfg.resolution), cfg.spp
     return doc
