@@ -130,7 +130,7 @@ def cmd_list(args) -> int:
 
 @_need("sim")
 def cmd_simulate(args) -> int:
-    from simbench.bench.motion.simulate import run_simulation
+    from simbench.bench.experiments.simulation import run_simulation
     from simbench.scenes.presets import get_preset
 
     preset = get_preset(args.preset)

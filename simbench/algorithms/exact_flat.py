@@ -49,7 +49,7 @@ than 1e-3 of the step before, or whose error estimated from quadratic convergenc
 starts from the one before carried to first order along the ray (d sin(phi) / ds)."""
 
 
-def _crossing_sin(u, big_d, hc, d, n):
+def crossing_sin(u, big_d, hc, d, n):
     """Newton on F(u) = hc tan(theta) + d tan(phi) - D, u = sin(phi), from ``u``: from the
     cold start (F >= 0) it descends monotonically; from a warm start left of the root the
     first step lands right of it (F is convex), then descends."""
@@ -97,13 +97,13 @@ def _column(sx, sy, sz, tx, ty, tz, cam, fx, cx, n, level, warm):
         ex, ey = 0.0, 0.0
     u_max = min(1.0 / n, 1.0)
     if big_d > 0 and d > 0 and 0.0 < warm < u_max and math.isfinite(big_d + hc):
-        u = _crossing_sin(warm, big_d, hc, d, n)
+        u = crossing_sin(warm, big_d, hc, d, n)
         if not (0.0 <= u < u_max):  # a warm start that overshot: start cold
-            u = _crossing_sin(_cold_sin(big_d, hc, d, n), big_d, hc, d, n)
+            u = crossing_sin(_cold_sin(big_d, hc, d, n), big_d, hc, d, n)
     else:
         u = _cold_sin(big_d, hc, d, n)
         if math.isfinite(u) and big_d > 0 and d > 0:
-            u = _crossing_sin(u, big_d, hc, d, n)
+            u = crossing_sin(u, big_d, hc, d, n)
     if big_d > 0:
         ca, cw = math.sqrt(1.0 - (n * u) ** 2), math.sqrt(1.0 - u * u)
         q = hc * n * u / ca if hc * n / ca**3 <= d / cw**3 else big_d - d * u / cw
@@ -216,7 +216,7 @@ def _rectify(a, left, lfx, lfy, lcx, lcy, right, rfx, rcx, focal_baseline, n, le
 
 
 if AVAILABLE:
-    _crossing_sin = numba.njit(_crossing_sin, cache=True, error_model="numpy")
+    crossing_sin = numba.njit(crossing_sin, cache=True, error_model="numpy")
     _cold_sin = numba.njit(_cold_sin, cache=True, error_model="numpy")
     _col = numba.njit(_column, cache=True, error_model="numpy", fastmath=False)
     _prange = range
@@ -227,7 +227,7 @@ else:  # pragma: no cover
     _col, _prange, _one, _rectify_kernel = _column, range, _solve_one, _rectify
 
 
-def _camera_array(cam) -> np.ndarray:
+def camera_array(cam) -> np.ndarray:
     """(12,) centre (W, m) then world-from-camera rotation row-major, as the kernels take it."""
     return np.concatenate([np.asarray(cam.center, float).ravel(),
                            np.asarray(cam.rotation, float).ravel()])
@@ -264,8 +264,8 @@ def rectify_flat(apparent_points_w: np.ndarray, rig, n_water: float, level: floa
     a = np.ascontiguousarray(apparent_points_w, float).reshape(-1, 3)
     out = np.empty_like(a)
     lc, rc = rig.left, rig.right
-    args = (_camera_array(lc), float(lc.fx), float(lc.fy), float(lc.cx), float(lc.cy),
-            _camera_array(rc), float(rc.fx), float(rc.cx), float(rig.focal_baseline),
+    args = (camera_array(lc), float(lc.fx), float(lc.fy), float(lc.cx), float(lc.cy),
+            camera_array(rc), float(rc.fx), float(rc.cx), float(rig.focal_baseline),
             float(n_water), float(level), float(tol))
     return run_chunked(_rectify_kernel, a, args, out)
 

@@ -136,5 +136,10 @@ def surface_crossing(camera_center, points_w, n_water: float,
     if isinstance(surface, GridSurface) and exact_flat.AVAILABLE and np.ndim(camera_center) == 1:
         from .grid_crossing import grid_crossings  # the compiled kernel: the same Newton
 
-        return grid_crossings(np.asarray(camera_center, float), s, n_water, surface)
+        out = grid_crossings(np.asarray(camera_center, float), s, n_water, surface)
+        flat, q = s.reshape(-1, 3), out.reshape(-1, 3)
+        lost = np.flatnonzero(np.isnan(q).any(-1) & np.isfinite(flat).all(-1))
+        if lost.size:  # the few the compiled arithmetic loses (grid_crossings) get NumPy's
+            q[lost] = numpy_height_field_crossing(camera_center, flat[lost], float(n_water), surface)
+        return out
     return _height_field_crossing(c, s, n_water, surface)

@@ -244,7 +244,7 @@ if exact_flat.AVAILABLE:
     import numba
 
     _jit = dict(cache=True, error_model="numpy")
-    _crossing_sin = exact_flat._crossing_sin
+    _crossing_sin = exact_flat.crossing_sin
     _cell = numba.njit(_cell, **_jit)
     _lerp = numba.njit(_lerp, **_jit)
     _d_lerp = numba.njit(_d_lerp, **_jit)
@@ -264,20 +264,15 @@ def grid_crossings(camera_center: np.ndarray, points_w: np.ndarray, n_water: flo
                    surface) -> np.ndarray:
     """Surface points Q (..., 3) in W (m) where the light from each underwater point
     ``points_w`` (..., 3) to ``camera_center`` (3,) crosses the GridSurface ``surface``;
-    NaN where Newton did not converge."""
+    NaN where Newton did not converge. Far from the root Newton's iterates are sensitive to
+    the last bit: on about 1 in 100,000 points (measured on random seas) the compiled
+    arithmetic wanders off where NumPy's converges; ``fermat.surface_crossing``, the one
+    dispatch point, gives those the NumPy path."""
     s = np.asarray(points_w, float)
     flat = np.ascontiguousarray(s.reshape(-1, 3))
     out = np.empty_like(flat)
     exact_flat.run_chunked(_kernel, flat, (np.ascontiguousarray(camera_center, float),
                                            float(n_water), _grid(surface)) + _fields(surface), out)
-    # Far from the root Newton's iterates are sensitive to the last bit: on about 1 in 100,000
-    # points (measured on random seas) the compiled arithmetic wanders off where NumPy's
-    # converges. Those few get the NumPy path, so the kernel never loses a crossing.
-    lost = np.flatnonzero(np.isnan(out).any(-1) & np.isfinite(flat).all(-1))
-    if lost.size:
-        from .fermat import numpy_height_field_crossing
-
-        out[lost] = numpy_height_field_crossing(camera_center, flat[lost], float(n_water), surface)
     return out.reshape(s.shape)
 
 
@@ -331,7 +326,7 @@ def apparent_and_crossing(points_w: np.ndarray, rig, n_water: float, surface,
     sh[:, :3] = flat
     sh[:, 3:] = np.nan if left_hint is None else np.asarray(left_hint, float).reshape(-1, 2)
     lc, rc = rig.left, rig.right
-    cams = [exact_flat._camera_array(c) for c in (lc, rc)]
+    cams = [exact_flat.camera_array(c) for c in (lc, rc)]
     lift = np.zeros(12)
     lift[2] = 0.0 if np.isnan(level) else level  # camera heights above the flat water
     shifted = [c - lift for c in cams]

@@ -28,7 +28,7 @@ draft change and the scans assume 0 for both.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -40,40 +40,13 @@ from simbench.algorithms.detection import PAPER_SCAN, scan
 from simbench.algorithms.draft import draft_change
 from simbench.algorithms.heave import estimate
 from simbench.bench.chain.pipeline import Chain, Corrected, apply_methods, process, scans_for
+from simbench.bench.datasets.recording import Recording
 from simbench.errors import ConfigError
 
 WINDOW_S = 2.0
 HULL_L_M, HULL_W_M = 0.82, 0.52  # USV-G (paper Table I): Eq. 11's lever arms
 SOURCES = ("ir", "depth")
 """What the chain starts from: the IR pair (through the matcher) or the camera's depth."""
-
-
-@dataclass(frozen=True, eq=False)
-class Recording:
-    """A recording. frames: (n,) ns; left, right: per frame an image path (EuRoC) or the
-    (H, W) uint8 image (RealSense), empty where the source has none (depth: left may hold
-    the aligned IR1 image, right is empty); intrinsics (fx, fy, cx, cy) px and size (w, h) px
-    of the source's left stream; baseline m; imu_t (m,) ns; imu (m, 6) w xyz (rad/s), a xyz
-    (m/s^2), in the IMU's frame; depth: per frame the camera's (H, W) uint16 z16 z-depth of
-    the left camera, depth_units m per count (0 = no depth), empty without depth; source:
-    "ir" or "depth", what the chain starts from."""
-
-    frames: np.ndarray
-    left: tuple
-    right: tuple
-    intrinsics: tuple[float, float, float, float]
-    size: tuple[int, int]
-    baseline: float
-    imu_t: np.ndarray
-    imu: np.ndarray
-    depth: tuple = ()
-    depth_units: float = 0.0
-    source: str = "ir"
-
-    def depth_m(self, k: int) -> np.ndarray:
-        """(H, W) float32 z-depth (m, left camera) of frame k, NaN where the camera gave none."""
-        z = self.depth[k].astype(np.float32) * np.float32(self.depth_units)
-        return np.where(self.depth[k] > 0, z, np.float32(np.nan))
 
 
 def _fail(msg: str):

@@ -1,5 +1,5 @@
 """RealSense recordings through pyrealsense2 (the ``[camera]`` extra): a dataset written as
-one (``write_realsense``), any recording read as ``process.Recording`` (``read_realsense``).
+one (``write_realsense``), any recording read as a ``datasets.recording.Recording`` (``read_realsense``).
 
 ``write_realsense(dataset, out)`` replays a complete dataset (``datasets.generate``) into
 ``rs.software_device`` + ``rs.recorder``: a genuine recording, which this SDK writes as
@@ -426,14 +426,14 @@ def _imu(frames: dict, path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def read_realsense(path: Path | str, source: str | None = None):
-    """The RealSense recording at ``path`` as a ``process.Recording``; ConfigError (one
+    """The RealSense recording at ``path`` as a ``Recording`` (datasets.recording); ConfigError (one
     line) for what cannot be processed. source: "ir" (the IR pair, y8), "depth" (the
     camera's z16 depth), or None: ir where the pair is recorded, else depth. Frames are the
     stamps every stream of the source has (IR1 and IR2, paired by timestamp; or Depth, with
     IR1's image beside it where IR1 shares its pixel grid and stamps); intrinsics are the
     source's left stream's (IR1, or Depth); the baseline as ``_baseline`` finds it; the IMU
     at the accelerometer's stamps (``_imu``)."""
-    from simbench.bench.process import Recording
+    from simbench.bench.datasets.recording import Recording
 
     if source not in (None, "ir", "depth"):
         _fail(f"--source: must be ir or depth, got {source!r}")

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from simbench.bench.motion.simulate import run_simulation
+from simbench.bench.experiments.simulation import run_simulation
 from simbench.scenes.presets import get_preset
 
 
