@@ -139,6 +139,13 @@ def markdown_table(header: Sequence[str], rows: Iterable[Sequence], caption: str
     return (f"{caption}\n\n" if caption else "") + "\n".join(lines) + "\n"
 
 
+def percent(v, digits: int = 2) -> float | str:
+    """A fraction as a table cell in percent, rounded to ``digits``; '' for None or NaN."""
+    if v is None or v != v:
+        return ""
+    return round(100.0 * float(v), digits)
+
+
 def write_table(out_dir: Path | str, name: str, header: Sequence[str], rows: Sequence[Sequence],
                 caption: str = "") -> tuple[Path, Path]:
     """``tables/<name>.csv`` and ``tables/<name>.md`` (the caption goes in the Markdown)."""

@@ -15,8 +15,9 @@ from simbench.bench.chain.frames import jonswap_sea, render_frame
 from simbench.bench.chain.pipeline import Chain, process, scans_for
 from simbench.bench.chain.scoring import score_frame
 from simbench.bench.motion.simulate import simulate
-from simbench.io import file_stem, write_table
+from simbench.io import file_stem, percent, write_table
 from simbench.scenes.layout import fig11_layout
+
 
 
 def _params(cfg) -> ScanParams:
@@ -49,7 +50,8 @@ def run_fig11(cfg, out: Path) -> dict:
         scans = scans_for(c, rig, method, params)
         scores = fig11.score_scans(scans, frame.truth.object_ids, want)
         metrics["scans"][method] = {k: v.__dict__ for k, v in scores.items()}
-        rows += [[method, k, len(getattr(scans, k).obstacles), _pct(v.precision), _pct(v.recall),
+        rows += [[method, k, len(getattr(scans, k).obstacles), percent(v.precision, 1),
+                  percent(v.recall, 1),
                   " ".join(map(str, v.detected)), " ".join(map(str, v.expected))]
                  for k, v in scores.items()]
         fig11.figure(out / "figures" / f"fig11_{file_stem(method)}.png", frame.left, scans, c.raw_points_p,
@@ -82,9 +84,6 @@ def _riding(cfg, rig: StereoRig):
     return (rig.moved(*run.camera_pose(cfg.time_s)), run.boat_rig(cfg.time_s, tuple(cfg.resolution)),
             run.wave_field)
 
-
-def _pct(x) -> float | str:
-    return "" if x != x else round(100 * x, 1)
 
 
 def _depth_table(out: Path, depth: dict, methods: tuple[str, ...]) -> None:

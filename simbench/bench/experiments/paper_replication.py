@@ -10,11 +10,9 @@ from simbench.bench.experiments import paper_data as pd
 from simbench.bench.experiments import replication as rp
 from simbench.bench.config import PaperReplication, dump_toml
 from simbench.bench.experiments.eq5_error import ErrorGrid, breakdown_rows, error_grid
-from simbench.io import atomic_write_text, save_figure, write_json, write_table
+from simbench.io import atomic_write_text, percent, save_figure, write_json, write_table
 
 
-def _pct(x) -> float:
-    return round(100.0 * float(x), 2)
 
 
 def _r(x, nd=2) -> float:
@@ -28,16 +26,16 @@ def _table2(out: Path, t: rp.Table2) -> str:
     rows = []
     for i, b in enumerate(pd.BENCHMARK_CM):
         rows.append([b, *pd.TABLE2_RAW_CM[i], _r(t.raw_mean[i]), _r(t.raw_std[i]),
-                     _pct(t.raw_ratio[i]), pd.TABLE2_RAW_RATIO_PCT[i], *pd.TABLE2_RECT_CM[i],
-                     _r(t.rect_mean[i]), _r(t.rect_std[i]), _pct(t.rect_ratio[i]),
+                     percent(t.raw_ratio[i]), pd.TABLE2_RAW_RATIO_PCT[i], *pd.TABLE2_RECT_CM[i],
+                     _r(t.rect_mean[i]), _r(t.rect_std[i]), percent(t.rect_ratio[i]),
                      pd.TABLE2_RECT_RATIO_PCT[i]])
-    rows.append(["Average", "", "", "", "", "", _pct(t.raw_average),
-                 _r(pd.TABLE2_RAW_RATIO_PCT.mean()), "", "", "", "", "", _pct(t.rect_average),
+    rows.append(["Average", "", "", "", "", "", percent(t.raw_average),
+                 _r(pd.TABLE2_RAW_RATIO_PCT.mean()), "", "", "", "", "", percent(t.rect_average),
                  _r(pd.TABLE2_RECT_RATIO_PCT.mean())])
     caption = (
         "**Table II recomputed** (depths in cm; error ratio = |mean - benchmark| / benchmark). "
-        f"The table's own averages are {_pct(t.raw_average)} % raw and {_pct(t.rect_average)} % "
-        f"rectified, an improvement of {_pct(t.improvement)} points; the abstract claims "
+        f"The table's own averages are {percent(t.raw_average)} % raw and {percent(t.rect_average)} % "
+        f"rectified, an improvement of {percent(t.improvement)} points; the abstract claims "
         f"{pd.ABSTRACT_RAW_RATIO_PCT} % raw, {pd.ABSTRACT_RECT_RATIO_PCT} % rectified and "
         f"{pd.ABSTRACT_IMPROVEMENT_PCT} % improvement. The raw average agrees; the rectified "
         "average does not: the abstract's 8.94 % is not the mean of the table's rectified column.")
@@ -67,7 +65,7 @@ def _table4(out: Path, flipped, printed) -> dict:
         for i, b in enumerate(pd.BENCHMARK_CM):
             s, p = col.samples[i], col.published[i]
             rows.append([b, col.beta_label_deg, *np.round(s, 2), _r(col.mean[i]), _r(col.std[i]),
-                         _pct(col.ratio[i]), _r(col.mean_error[i]), *p, *np.round(s - p, 2),
+                         percent(col.ratio[i]), _r(col.mean_error[i]), *p, *np.round(s - p, 2),
                          pd.TABLE4_MEAN_ERROR_CM[col.beta_label_deg][i]])
     worst = max(c.max_abs_diff for c in flipped)
     worst_printed = max(c.max_abs_diff for c in printed)
@@ -246,8 +244,8 @@ def run_replication(cfg: PaperReplication, out_dir: Path | str) -> dict:
     _table2(out, t)
     summary = {
         "experiment": cfg.name,
-        "table2": {"raw_average_pct": _pct(t.raw_average), "rect_average_pct": _pct(t.rect_average),
-                   "improvement_pct": _pct(t.improvement),
+        "table2": {"raw_average_pct": percent(t.raw_average), "rect_average_pct": percent(t.rect_average),
+                   "improvement_pct": percent(t.improvement),
                    "abstract": {"raw_pct": pd.ABSTRACT_RAW_RATIO_PCT,
                                 "rect_pct": pd.ABSTRACT_RECT_RATIO_PCT,
                                 "improvement_pct": pd.ABSTRACT_IMPROVEMENT_PCT},

@@ -12,7 +12,8 @@ import numpy as np
 from simbench.bench.experiments.sweep_height_pitch import run_sweep
 from simbench.bench.motion import suite
 from simbench.bench.sweep.cases import run_cases
-from simbench.io import write_table
+from simbench.io import percent, write_table
+
 
 
 def run(cfg, out: Path, ctx) -> dict:
@@ -29,9 +30,6 @@ def run(cfg, out: Path, ctx) -> dict:
         _motion_table(out, motion, results)
     return metrics
 
-
-def _pct(v) -> float | str:
-    return "" if v is None or v != v else round(100 * v, 1)
 
 
 def _motion_table(out: Path, cases, results) -> None:
@@ -53,8 +51,9 @@ def _motion_table(out: Path, cases, results) -> None:
         v = [m[key] for m in ms if m.get(key) is not None]
         return float(np.median(v)) if v else None
 
-    rows = [[p, name, w, len(ms), _pct(med(ms, "median_relative_error")),
-             _pct(med(ms, "band_median_relative_error")), _pct(med(ms, "median_signed_relative_error"))]
+    rows = [[p, name, w, len(ms), percent(med(ms, "median_relative_error"), 1),
+             percent(med(ms, "band_median_relative_error"), 1),
+             percent(med(ms, "median_signed_relative_error"), 1)]
             for (p, name, w), ms in sorted(cells.items())]
     write_table(out, "regression_motion", ["Preset", "Estimate", "Window", "Seeds",
                                            "median |rel. error| %", "vs wave band %",

@@ -13,8 +13,9 @@ from simbench.bench.chain.verdict import HEADLINE_COLUMNS, headline_cells
 from simbench.bench.registry import (RENDERED_CASE_CODE, RENDERED_CASE_STACK, RISK_ASSESSOR,
                                      case_identity, identities)
 from simbench.bench.experiments.height_pitch import TASK
-from simbench.io import file_stem, save_figure, write_table
+from simbench.io import file_stem, percent, save_figure, write_table
 from simbench.bench.sweep.cases import Case, run_cases
+
 
 
 def case_seed(seed: int, index: int) -> int:
@@ -53,9 +54,6 @@ def _get(m: dict | None, *keys):
     return m
 
 
-def _pct(v) -> float | str:
-    return "" if v is None else round(100 * v, 2)
-
 
 def run(cfg, out: Path, ctx) -> dict:
     """The sweep kinds' runner (registry): ``run_sweep`` on the context's executor."""
@@ -72,11 +70,11 @@ def run_sweep(cfg, out: Path, workers: int | None = None, scheduler: str | None 
         c, m = case.config, r.metrics
         per_case[case.hash] = {"label": case.label, "status": r.status, "metrics": m}
         row = [c["sea"]["name"], round(c["height_m"] * 100, 2), c["pitch_deg"], r.status,
-               _get(m, "benchmarks_visible") if m else "", _pct(_get(m, "valid_fraction"))]
-        row += [_pct(_get(m, meth, "error_ratio")) for meth in methods]
-        row += [_pct(_get(m, meth, "risk", "false_safe_rate")) for meth in methods]
-        row += [_pct(_get(m, meth, "risk", "false_alarm_rate")) for meth in methods]
-        row += [_pct(_get(m, "scans", meth, "underwater_rectified", "recall")) for meth in methods]
+               _get(m, "benchmarks_visible") if m else "", percent(_get(m, "valid_fraction"))]
+        row += [percent(_get(m, meth, "error_ratio")) for meth in methods]
+        row += [percent(_get(m, meth, "risk", "false_safe_rate")) for meth in methods]
+        row += [percent(_get(m, meth, "risk", "false_alarm_rate")) for meth in methods]
+        row += [percent(_get(m, "scans", meth, "underwater_rectified", "recall")) for meth in methods]
         rows.append(row)
     header = ["Sea", "Height (cm)", "Pitch (deg)", "Status", "Benchmarks in view", "Valid %"]
     header += [f"{m} error ratio %" for m in methods] + [f"{m} false-safe %" for m in methods]
