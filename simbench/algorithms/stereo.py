@@ -134,7 +134,7 @@ def _box(img: np.ndarray, window: int) -> np.ndarray:
     return cv2.boxFilter(img, cv2.CV_32F, (window, window), borderType=cv2.BORDER_REFLECT)
 
 
-def _zncc_against(left: np.ndarray, window: int):
+def zncc_against(left: np.ndarray, window: int):
     """A scorer: warped image -> zero-mean normalised cross-correlation with ``left`` over
     window x window px; 0 where a window's variance is below ZNCC_MIN_VARIANCE. In float32,
     both images offset by the left's mean first (ZNCC ignores offsets)."""
@@ -156,17 +156,12 @@ def _zncc_against(left: np.ndarray, window: int):
     return score
 
 
-def _zncc(left: np.ndarray, warped: np.ndarray, window: int) -> np.ndarray:
-    """Zero-mean normalised cross-correlation of two images over square windows (float32)."""
-    return _zncc_against(left, window)(warped)
-
-
 def _pixel_grid(shape) -> tuple[np.ndarray, np.ndarray]:
     h, w = shape
     return np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
 
 
-def _right_sampler(right: np.ndarray, disparity: np.ndarray):
+def right_sampler(right: np.ndarray, disparity: np.ndarray):
     """vertical -> right sampled at (u - d, v - vertical), bilinear (float32): what each left
     pixel matched at that vertical disparity (px, scalar or (H, W)). 0 where d is NaN or
     u - d leaves the image; a row above or below the image reads the edge row (a correlation
@@ -185,11 +180,6 @@ def _right_sampler(right: np.ndarray, disparity: np.ndarray):
                          borderMode=cv2.BORDER_CONSTANT, borderValue=0)
 
     return sample
-
-
-def _sample_right(right: np.ndarray, disparity: np.ndarray, vertical) -> np.ndarray:
-    """right sampled at (u - d, v - vertical): ``_right_sampler(right, disparity)(vertical)``."""
-    return _right_sampler(right, disparity)(vertical)
 
 
 def _peak(res: np.ndarray) -> tuple[int, int, float]:
@@ -371,13 +361,13 @@ def match_multirow(left, right, shifts=tuple(range(-12, 13)), params: SgbmParams
     if warped is not None:
         vertical = _field_at_left(field, warped)
         candidates.append((np.where(np.abs(vertical) >= WARP_MIN_PX, warped, np.nan), vertical))
-    score = _zncc_against(left, window)
+    score = zncc_against(left, window)
     best = np.full(left.shape, -np.inf, np.float32)
     out = np.full(left.shape, np.nan, np.float32)
     threads = max(1, min(len(REFINE_PX), _cv2().getNumThreads(), SCORE_THREADS))
     with ThreadPoolExecutor(threads) as pool:
         for d, vertical in candidates:
-            sample = _right_sampler(right, d)
+            sample = right_sampler(right, d)
             z = np.max(list(pool.map(score, [sample(vertical + dv) for dv in REFINE_PX])), axis=0)
             take = np.isfinite(d) & (z > best)  # ties keep the earlier pass (plain first)
             best, out = np.where(take, z, best), np.where(take, d, out)

@@ -9,9 +9,9 @@ import pytest
 
 from tests.tolerances import OPENCV_F32
 
-from simbench.algorithms.stereo import (SgbmParams, _sample_right, _zncc, depth_from_disparity,
-                                        horizontal_texture, match, match_multirow,
-                                        vertical_disparity_field)
+from simbench.algorithms.stereo import (SgbmParams, depth_from_disparity, horizontal_texture, match,
+                                        match_multirow, right_sampler, vertical_disparity_field,
+                                        zncc_against)
 
 # --- Eq. 1 -------------------------------------------------------------------------------
 
@@ -192,20 +192,20 @@ def test_zncc_of_identical_inverted_and_affine_patches(scale):
     pytest.importorskip("cv2")
     a = _texture(scale=scale)
     inner = (slice(5, -5), slice(5, -5))
-    np.testing.assert_allclose(_zncc(a, a, 9)[inner], 1.0, atol=1e-5)
-    np.testing.assert_allclose(_zncc(a, 3.0 * a + 17.0 * scale, 9)[inner], 1.0, atol=1e-5)
-    np.testing.assert_allclose(_zncc(a, 255.0 * scale - a, 9)[inner], -1.0, atol=1e-5)
-    np.testing.assert_allclose(_zncc(a, -2.0 * a, 5)[inner], -1.0, atol=1e-5)
+    np.testing.assert_allclose(zncc_against(a, 9)(a)[inner], 1.0, atol=1e-5)
+    np.testing.assert_allclose(zncc_against(a, 9)(3.0 * a + 17.0 * scale)[inner], 1.0, atol=1e-5)
+    np.testing.assert_allclose(zncc_against(a, 9)(255.0 * scale - a)[inner], -1.0, atol=1e-5)
+    np.testing.assert_allclose(zncc_against(a, 5)(-2.0 * a)[inner], -1.0, atol=1e-5)
 
 
 def test_zncc_of_unrelated_and_flat_patches():
     pytest.importorskip("cv2")
     a, b = _texture(seed=1), _texture(seed=2)
-    z = _zncc(a, b, 9)[5:-5, 5:-5]
+    z = zncc_against(a, 9)(b)[5:-5, 5:-5]
     assert np.abs(z).max() < 0.6 and abs(z.mean()) < 0.1
     flat = np.full((30, 40), 128.0)
-    np.testing.assert_array_equal(_zncc(flat, a, 9), 0.0)  # no variance: no correlation, not NaN
-    np.testing.assert_array_equal(_zncc(a, flat, 9), 0.0)
+    np.testing.assert_array_equal(zncc_against(flat, 9)(a), 0.0)  # no variance: no correlation, not NaN
+    np.testing.assert_array_equal(zncc_against(a, 9)(flat), 0.0)
 
 
 def test_zncc_is_a_windowed_pearson_correlation():
@@ -213,7 +213,7 @@ def test_zncc_is_a_windowed_pearson_correlation():
     a, b = _texture(seed=3), _texture(seed=4)
     b = 0.5 * a + b  # correlated
     win = 7
-    got = _zncc(a, b, win)
+    got = zncc_against(a, win)(b)
     for v, u in [(10, 10), (15, 22), (20, 30)]:
         pa = a[v - 3:v + 4, u - 3:u + 4].ravel()
         pb = b[v - 3:v + 4, u - 3:u + 4].ravel()
@@ -225,27 +225,27 @@ def test_sample_right_reads_u_minus_d_and_v_minus_the_vertical_disparity():
     v, u = np.mgrid[0:12, 0:20].astype(float)
     right = 10.0 * v + u * u  # curved along u: linear interpolation is visible
     d = np.full(right.shape, 3.0)
-    w = _sample_right(right, d, 2)
+    w = right_sampler(right, d)(2)
     np.testing.assert_array_equal(w[2:, 3:], right[:-2, :-3])  # integer offsets: exact samples
     assert w.dtype == np.float32
-    half = _sample_right(right, np.full(right.shape, 0.5), 0)
+    half = right_sampler(right, np.full(right.shape, 0.5))(0)
     # bilinear interpolation: the mean of the two neighbours, not (u - 0.5)^2
     np.testing.assert_allclose(half[:, 1:], 0.5 * (right[:, :-1] + right[:, 1:]), atol=1e-9)
     # left of the image and where the disparity is NaN: 0 ...
     assert np.all(w[:, :3] == 0.0)
     nan_d = d.copy()
     nan_d[5, 7] = np.nan
-    assert _sample_right(right, nan_d, 0)[5, 7] == 0.0
+    assert right_sampler(right, nan_d)(0)[5, 7] == 0.0
     # ... above or below it: the edge row (a correlation window reaching past the edge)
     np.testing.assert_array_equal(w[:2, 3:], np.broadcast_to(right[0, :-3], (2, 17)))
-    np.testing.assert_array_equal(_sample_right(right, d, -3)[-3:, 3:],
+    np.testing.assert_array_equal(right_sampler(right, d)(-3)[-3:, 3:],
                                   np.broadcast_to(right[-1, :-3], (3, 17)))
     # a vertical disparity per pixel, and 8-bit images in
     per_pixel = np.where(u < 10, 1.0, -1.0)
-    got = _sample_right(right, d, per_pixel)
+    got = right_sampler(right, d)(per_pixel)
     np.testing.assert_array_equal(got[1:-1, 3:10], right[:-2, :7])
     np.testing.assert_array_equal(got[1:-1, 10:], right[2:, 7:17])
-    assert _sample_right(right.astype(np.uint8), d, 0)[5, 7] == right[5, 4]
+    assert right_sampler(right.astype(np.uint8), d)(0)[5, 7] == right[5, 4]
 
 
 # --- the multi-row matcher -------------------------------------------------------------------
@@ -783,12 +783,12 @@ def test_zncc_of_a_faint_texture_on_a_bright_background():
     rng = np.random.default_rng(0)
     left = (200 + (rng.random((30, 40)) < 0.5)).astype(np.uint8)
     inner = (slice(5, -5), slice(5, -5))
-    np.testing.assert_allclose(_zncc(left, left.astype(np.float32), 9)[inner], 1.0, atol=1e-5)
+    np.testing.assert_allclose(zncc_against(left, 9)(left.astype(np.float32))[inner], 1.0, atol=1e-5)
     other = (200 + (rng.random((30, 40)) < 0.5)).astype(np.float32)
     win = lambda a, v, u: a[v - 4:v + 5, u - 4:u + 5].ravel()  # noqa: E731
     want = [np.corrcoef(win(left, v, u), win(other, v, u))[0, 1]
             for v, u in [(10, 10), (15, 25), (20, 30)]]
-    got = _zncc(left, other, 9)
+    got = zncc_against(left, 9)(other)
     np.testing.assert_allclose([got[10, 10], got[15, 25], got[20, 30]], want, atol=1e-5)
 
 
@@ -799,11 +799,11 @@ def test_zncc_of_float64_images_is_computed_in_float32():
     rng = np.random.default_rng(0)
     a = rng.integers(0, 2040, (32, 32)) / 8.0
     b = (4 * a + rng.integers(0, 1000, a.shape)) / 8.0
-    want = _zncc(a.astype(np.float32), b.astype(np.float32), 9)
+    want = zncc_against(a.astype(np.float32), 9)(b.astype(np.float32))
     assert want.dtype == np.float32
-    np.testing.assert_array_equal(_zncc(a, b, 9), want)
-    np.testing.assert_array_equal(_zncc(a, b.astype(np.float32), 9), want)
-    np.testing.assert_array_equal(_zncc(a.astype(np.float32), b, 9), want)
+    np.testing.assert_array_equal(zncc_against(a, 9)(b), want)
+    np.testing.assert_array_equal(zncc_against(a, 9)(b.astype(np.float32)), want)
+    np.testing.assert_array_equal(zncc_against(a.astype(np.float32), 9)(b), want)
 
 
 @pytest.mark.filterwarnings("error")
@@ -816,7 +816,7 @@ def test_zncc_of_a_window_whose_float32_variance_rounds_below_zero():
     left = rng.integers(0, 256, (30, 40)).astype(np.uint8)
     warped = rng.integers(0, 256, (30, 40)).astype(np.float32)
     warped[:, :20] = np.float32(78.4) + (rng.random((30, 20)) < 0.5) * np.float32(2 ** -10)
-    z = _zncc(left, warped, 9)
+    z = zncc_against(left, 9)(warped)
     assert np.all(z[:, :15] == 0.0)
     assert np.abs(z[:, 25:]).max() > 0.2  # the textured part is scored
 
@@ -832,9 +832,9 @@ def test_sample_right_far_above_or_below_the_image_reads_the_edge_row():
     right = 10.0 * v + u
     d = np.zeros(right.shape)
     for vertical in (17, 40, 1e4):
-        np.testing.assert_array_equal(_sample_right(right, d, vertical),
+        np.testing.assert_array_equal(right_sampler(right, d)(vertical),
                                       np.broadcast_to(right[0], right.shape))
-        np.testing.assert_array_equal(_sample_right(right, d, -vertical),
+        np.testing.assert_array_equal(right_sampler(right, d)(-vertical),
                                       np.broadcast_to(right[-1], right.shape))
 
 
@@ -842,10 +842,10 @@ def test_sample_right_is_bilinear_with_0_past_the_side_edges():
     """Half a pixel past the last column (d = -0.5 there) reads half of it: 0 beyond the sides."""
     pytest.importorskip("cv2")
     right = np.tile(np.arange(1.0, 21.0), (6, 1))
-    got = _sample_right(right, np.full(right.shape, -0.5), 0)
+    got = right_sampler(right, np.full(right.shape, -0.5))(0)
     np.testing.assert_allclose(got[:, :-1], 0.5 * (right[:, :-1] + right[:, 1:]), atol=1e-5)
     np.testing.assert_allclose(got[:, -1], 0.5 * right[:, -1], atol=1e-5)
-    left_edge = _sample_right(right, np.full(right.shape, 0.5), 0)[:, 0]
+    left_edge = right_sampler(right, np.full(right.shape, 0.5))(0)[:, 0]
     np.testing.assert_allclose(left_edge, 0.5 * right[:, 0], atol=1e-5)
 
 
