@@ -1,10 +1,10 @@
 """Pinhole cameras, the stereo rig, and the paper's frame P.
 
-Frames (DESIGN.md section 3): world W is z up with z = 0 the mean water level, x forward,
-y left. Camera C follows OpenCV: x right, y down, z along the optical axis. The paper frame
-P has its origin on the water surface straight below the left camera centre, x forward
-(the optical axis projected on the horizontal), y to the right, z = depth below the water,
-positive down; ``h`` is the camera height above the water.
+Frames (docs/DESIGN.md, "Frames and units"): world W is z up with z = 0 the mean water level,
+x forward, y left. Camera C follows OpenCV: x right, y down, z along the optical axis. The
+paper frame P has its origin on the water surface straight below the left camera centre, x
+forward (the optical axis projected on the horizontal), y to the right, z = depth below the
+water, positive down; ``h`` is the camera height above the water.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The built-in depth methods, each of the one plug-in type (DESIGN.md section 4):
+"""The built-in depth methods, each of the one plug-in type (docs/DESIGN.md, "Plug-in contracts"):
 
     method(points_w, rig, *, n_water, surface=None) -> points_w
 

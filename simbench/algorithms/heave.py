@@ -245,7 +245,7 @@ def _require(ok: bool, message: str) -> None:
         raise ValueError(message)
 
 
-# --- built-in heave estimators (DESIGN.md section 4) ---------------------------------------
+# --- built-in heave estimators (docs/DESIGN.md, "Plug-in contracts") -----------------------
 # estimator(acc, gyro, fs) -> heave range (m): acc (N, 3) specific force (m/s^2) and gyro
 # (N, 3) (rad/s) in the IMU frame, oldest first, over the analysis window; fs in Hz.
 # Registered in simbench's pyproject under the entry-point group simbench.heave_estimators.

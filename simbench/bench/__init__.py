@@ -1,4 +1,4 @@
-"""bench layer (DESIGN.md section 2): the judge.
+"""bench layer (docs/DESIGN.md, "Layers"): the judge.
 
 - ``registry`` and ``config``: what a config can name (plug-in matchers, depth methods, heave
   estimators; experiment kinds) and the validated TOML models;

@@ -25,7 +25,8 @@ from .registry import (DEPTH_METHOD, HEAVE_ESTIMATOR, MATCHER, RISK_ASSESSOR, ch
                        experiment_kind, load_object)
 
 DEFAULT_METHODS = ("raw", "eq5", "exact")
-"""Depth methods scored when a config names none (entry-point names, DESIGN.md section 4)."""
+"""Depth methods scored when a config names none (entry-point names, docs/DESIGN.md,
+"Plug-in contracts")."""
 DEFAULT_HEAVE_ESTIMATORS = ("algorithm1", "algorithm1_debiased", "algorithm1_online")
 
 

@@ -1,4 +1,4 @@
-"""One registry for everything a config can name (DESIGN.md section 4).
+"""One registry for everything a config can name (docs/DESIGN.md, "Plug-in contracts").
 
 Plug-in stages, each an entry-point group (simbench's own built-ins are registered through
 the same groups in its pyproject, so built-ins and third-party code take one path), and any

@@ -1,8 +1,8 @@
 """Triangle meshes of a layout's obstacles, seabed and water surface (numpy + trimesh).
 
-All vertices are in the world frame W (DESIGN.md section 3: z up, z = 0 mean water level),
-in metres. Faces are counter-clockwise seen from outside (outward normals); the seabed and
-water face up (+z). UVs are in texture tiles: metres / (texture_scale * texture_px), with
+All vertices are in the world frame W (docs/DESIGN.md, "Frames and units": z up, z = 0 mean water
+level), in metres. Faces are counter-clockwise seen from outside (outward normals); the seabed
+and water face up (+z). UVs are in texture tiles: metres / (texture_scale * texture_px), with
 texture_scale the metres per texture pixel (default textures.DEFAULT_TEXTURE_SCALE_M) and
 texture_px the texture's side, so one UV unit is one full tile of
 textures.albedo_texture, repeated (Mitsuba's bitmap with wrap_mode 'repeat'); texture

@@ -1,4 +1,4 @@
-"""scenes layer (DESIGN.md section 2): the USV-G hull floating in a wave field.
+"""scenes layer (docs/DESIGN.md, "Layers"): the USV-G hull floating in a wave field.
 
 `Hull` (box-hull geometry and hydrostatics, paper Table I) -> `hydro_coefficients` (capytaine
 added mass and radiation damping, cached; the default hull's ship in usv_g_bem.json) ->

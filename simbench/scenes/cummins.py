@@ -2,7 +2,7 @@
 
     (M + A_inf) x'' + int_0^t K(t - tau) x'(tau) dtau + C(x) = F_exc + F_visc + F_ext
 
-in the body frame B about its origin (DESIGN.md section 3), with
+in the body frame B about its origin (docs/DESIGN.md, "Frames and units"), with
 - A_inf, K(t): capytaine's infinite-frequency added mass (6 x 6, every coupling) and the
   retardation kernels of its B(omega), the convolution replaced by the fitted state-space
   model of radiation.py, advanced once per step with the velocity held over the step (ZOH);

@@ -1,7 +1,7 @@
 """Hull geometry and hydrostatics of a wall-sided box hull (USV-G, paper Table I), pure numpy.
 
-Body frame B (DESIGN.md section 3): x forward, y left, z up, origin at the centre of the
-waterplane at rest; the keel is at z = -draft, the deck at z = height - draft. SI units.
+Body frame B (docs/DESIGN.md, "Frames and units"): x forward, y left, z up, origin at the centre
+of the waterplane at rest; the keel is at z = -draft, the deck at z = height - draft. SI units.
 
 The hull is a box of length x width x height floating at `draft` in water of density rho:
 its mass is the displaced mass rho L W T (27.716 kg for USV-G). Its mass is distributed as

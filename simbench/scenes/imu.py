@@ -58,7 +58,7 @@ EUROC_IMU_HEADER = (
     "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
     "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]"
 )
-"""Header of EuRoC's imu0/data.csv (DESIGN.md section 5)."""
+"""Header of EuRoC's imu0/data.csv (docs/DESIGN.md, "File formats")."""
 
 _ACCEL, _GYRO = 0, 1  # seed children of the root, per sensor
 _WHITE, _TURN_ON, _WALK, _JITTER, _VIBRATION = range(5)  # seed children of a sensor

@@ -1,7 +1,7 @@
 """Obstacle layouts: what stands in the water in front of the camera (numpy only).
 
-Frame: world W (DESIGN.md section 3): z up, z = 0 the mean water level, x forward, y left;
-the origin is the camera's foot (the water surface straight below it at rest). SI units.
+Frame: world W (docs/DESIGN.md, "Frames and units"): z up, z = 0 the mean water level, x forward,
+y left; the origin is the camera's foot (the water surface straight below it at rest). SI units.
 
 Shapes (`Obstacle.kind`), all with a yaw about W's z axis through `center`:
 - 'box': `size` = full extents (sx, sy, sz); flat top at center z + sz / 2.
@@ -11,9 +11,9 @@ Shapes (`Obstacle.kind`), all with a yaw about W's z axis through `center`:
 - 'pillar': vertical closed cylinder, `size` = (radius, radius, height), `center` at the
   middle of its height.
 
-Seeds (DESIGN.md section 5): an int >= 0 or a numpy SeedSequence, never consumed; children
-are derived per purpose (placement, albedo, texture seeds), so the same seed gives the same
-layout.
+Seeds (docs/DESIGN.md, "Seeds and determinism"): an int >= 0 or a numpy SeedSequence, never
+consumed; children are derived per purpose (placement, albedo, texture seeds), so the same seed
+gives the same layout.
 """
 
 from __future__ import annotations

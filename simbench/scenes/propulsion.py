@@ -1,9 +1,9 @@
 """A boat under way: surge resistance, twin-thruster propulsion, speed and heading control,
 and the pool guidance that keeps USV-G between the walls.
 
-Frames (DESIGN.md section 3): W (z up, z = 0 mean water level), B (x forward, y left, z up,
-origin at the waterplane centre at rest; the centre of gravity is on the B z axis). SI units:
-m, s, kg, N, N m, rad.
+Frames (docs/DESIGN.md, "Frames and units"): W (z up, z = 0 mean water level), B (x forward, y
+left, z up, origin at the waterplane centre at rest; the centre of gravity is on the B z axis).
+SI units: m, s, kg, N, N m, rad.
 
 The paper's USV-G runs at "13.51 cm/s in our experiments"; its pool is 6.5 m long and
 Table III gives a yaw range of 2.96 deg (harbor, "sea") and 8.55 deg (pool), so the boat held

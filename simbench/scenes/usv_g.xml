@@ -1,6 +1,6 @@
 <!-- USV-G (paper Table I) as a free-floating box hull: the template usv_g.py fills in.
 
-Body frame (DESIGN.md section 3): x forward, y left, z up, origin at the centre of the
+Body frame (docs/DESIGN.md, "Frames and units"): x forward, y left, z up, origin at the centre of the
 waterplane at rest (the keel is at z = -draft). SI units. The values below are the defaults
 (Hull(), Mount()); usv_g.build_model rewrites sizes, inertia, sites and the time step.
 No contacts: the water acts through the passive-force callback of simbench.scenes.floating.

@@ -1,4 +1,4 @@
-"""wave layer (DESIGN.md section 2): sea spectra and the linear sum-of-sines wave field.
+"""wave layer (docs/DESIGN.md, "Layers"): sea spectra and the linear sum-of-sines wave field.
 
 `Spectrum` (JONSWAP / Pierson-Moskowitz with cos-2s spreading) -> `WaveField.from_spectrum`
 -> elevation, slope, velocity, acceleration and dynamic pressure at points of the world

@@ -6,8 +6,8 @@ way it travels in W's x-y plane, from +x towards +y) and phase psi_i (rad):
 
     eta(x, y, t) = sum_i a_i cos(chi_i),  chi_i = k_i (x cos theta_i + y sin theta_i) - omega_i t + psi_i
 
-Positions are in the world frame W (DESIGN.md section 3: z up, z = 0 mean water level),
-in m; times in s. Below the surface the orbital motion decays with depth as
+Positions are in the world frame W (docs/DESIGN.md, "Frames and units": z up, z = 0 mean
+water level), in m; times in s. Below the surface the orbital motion decays with depth as
 cosh(k (z + d)) / sinh(k d) (horizontal), sinh(k (z + d)) / sinh(k d) (vertical) and
 cosh(k (z + d)) / cosh(k d) (pressure), all exp(k z) in deep water. Above z = 0 the
 kinematics are clamped to their z = 0 values (constant extrapolation, no Wheeler stretching).

@@ -1,7 +1,7 @@
 """Sea spectra: JONSWAP / Pierson-Moskowitz frequency spectra with cos-2s spreading.
 
 Frequencies are in Hz, densities in m^2/Hz (one-sided), angles in radians in the
-x-y plane of the world frame W (DESIGN.md section 3), measured from +x towards
+x-y plane of the world frame W (docs/DESIGN.md, "Frames and units"), measured from +x towards
 +y; a direction is where the waves travel towards.
 """
 

@@ -1,4 +1,5 @@
-"""Scores of one processed frame against its truth (DESIGN.md section 8), per obstacle class.
+"""Scores of one processed frame against its truth (docs/DESIGN.md, "Truths and scores"), per
+obstacle class.
 
 Classes: 'seabed', each obstacle kind under water ('rock', 'box', 'pillar_wet') and above
 it ('stone', 'pillar_dry'). Depths compared in the paper frame P (m below the water).

@@ -13,11 +13,11 @@ them for a D435i with camera namespace and name ``camera``:
 | /tf_static | tf2_msgs/TFMessage | base_link -> the optical frames and the IMU (T_BS) |
 | /simbench/ground_truth/odom | nav_msgs/Odometry | the true pose and velocity of imu0's frame in world |
 
-Frames: base_link is the hull's body frame B (DESIGN.md section 3); the camera optical frames
-are the OpenCV axes of the rectified imagers; camera_imu_optical_frame is the IMU's sensor
-axes (the paper's, z down); world is W (z up). Stamps are the dataset's ns, both in the
-headers and as the bag's log times. The bag is written beside its final name and renamed
-when complete (nothing half-written under ``out``).
+Frames: base_link is the hull's body frame B (docs/DESIGN.md, "Frames and units"); the camera
+optical frames are the OpenCV axes of the rectified imagers; camera_imu_optical_frame is the
+IMU's sensor axes (the paper's, z down); world is W (z up). Stamps are the dataset's ns, both in
+the headers and as the bag's log times. The bag is written beside its final name and renamed when
+complete (nothing half-written under ``out``).
 """
 
 from __future__ import annotations

@@ -3,10 +3,10 @@
 - ``objects.json``: every obstacle of the layout: id, class, shape, size, position and yaw in
   W, top and bottom z, and the top's depth below the mean water level (negative: above it);
 - ``mav0/motion0/data.csv``, one row per frame: the hull's physical truths over the
-  ``WINDOW_S`` window ending at the frame (``bench.motion.truth``, DESIGN.md section 8):
-  heave range of the centre of flotation (in full, and band-passed to the preset's wave band
-  over the window), deepest keel corner's depth (dynamic draft), its excursion over the rest
-  draft, and the rotation-only keel-corner drop (draft change);
+  ``WINDOW_S`` window ending at the frame (``bench.motion.truth``, docs/DESIGN.md,
+  "Truths and scores"): heave range of the centre of flotation (in full, and band-passed to the
+  preset's wave band over the window), deepest keel corner's depth (dynamic draft), its excursion
+  over the rest draft, and the rotation-only keel-corner drop (draft change);
 - ``mav0/obstacles0/data.csv``, one row per frame and obstacle in view (at least
   ``chain.scans.MIN_HIT_PIXELS`` pixels of the frame's id image): its pixel count, top depth,
   true clearance (top depth minus the true dynamic draft) and true level under the paper's
@@ -43,7 +43,7 @@ OBSTACLES_HEADER = "#timestamp [ns],obstacle_id,pixels,top_depth_m,clearance_m,t
 def objects_document(layout) -> dict:
     """``objects.json``: the layout's obstacles in W (m, rad)."""
     return {"frame": "W: x forward, y left, z up, z = 0 the mean water level, origin the "
-                     "camera's foot at rest (DESIGN.md section 3)", "units": "m, rad",
+                     "camera's foot at rest (docs/DESIGN.md, Frames and units)", "units": "m, rad",
             "obstacles": [{"id": o.obj_id, "class": o.kind, "shape": SHAPES[o.kind],
                            "size_m": list(o.size), "size_means": SIZE_MEANS[SHAPES[o.kind]],
                            "center_m": list(o.center), "yaw_rad": o.yaw, "top_z_m": o.top_z,

@@ -1,4 +1,5 @@
-"""Datasets in the EuRoC / ASL layout (DESIGN.md section 5): writer, reader and verifier.
+"""Datasets in the EuRoC / ASL layout (docs/DESIGN.md, "File formats"): writer, reader and
+verifier.
 
 ``generate`` builds the dataset in ``<out>.partial`` (frames written as they are rendered,
 each file atomically), writes ``manifest.json`` (config, seed, versions, render variant,

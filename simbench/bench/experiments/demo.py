@@ -8,11 +8,11 @@ by default ``algorithm1_debiased``: Algorithm 1, window mean removed) and roll /
 largest) hence the draft change (Eq. 11); at a few frame times the stereo pair riding the
 hull is rendered (Mitsuba), matched, corrected (each depth method), scanned and graded.
 
-Truths (``bench.motion.truth``, DESIGN.md section 8), over the same 2 s window: heave, the
-range of the centre of flotation's vertical displacement (in full and in the wave band);
-draft change, the rotation-only drop of the lowest keel corner; dynamic draft, the depth of
-the deepest keel corner below the mean water level. An obstacle's true level grades its
-top's true depth against that dynamic draft with the paper's thresholds.
+Truths (``bench.motion.truth``, docs/DESIGN.md, "Truths and scores"), over the same 2 s window:
+heave, the range of the centre of flotation's vertical displacement (in full and in the wave
+band); draft change, the rotation-only drop of the lowest keel corner; dynamic draft, the depth
+of the deepest keel corner below the mean water level. An obstacle's true level grades its top's
+true depth against that dynamic draft with the paper's thresholds.
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """The camera height x pitch x sea-state sweep: one case renders flat obstacle tops seen from
 one camera pose (by default tops straddling the risk thresholds, a third in each true level;
-or the paper's Table II benchmarks), runs the chain and scores it (DESIGN.md section 8):
+or the paper's Table II benchmarks), runs the chain and scores it (docs/DESIGN.md,
+"Truths and scores"):
 
 - depth error ratio per top (paper): |median over the top - truth| / truth, for each
   configured depth method (default raw, Eq. 5, exact; plug-ins alike), averaged over the

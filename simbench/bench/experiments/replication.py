@@ -52,7 +52,8 @@ class Table2:
 
     @property
     def improvement(self) -> float:
-        """Mean raw ratio - mean rectified ratio (DESIGN.md section 8), as a fraction."""
+        """Mean raw ratio - mean rectified ratio (docs/DESIGN.md, "Truths and scores"), as a
+        fraction."""
         return self.raw_average - self.rect_average
 
 

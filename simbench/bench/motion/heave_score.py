@@ -3,7 +3,7 @@
 the simulated IMU over an analysis window ending every 0.1 s; the truth is the range of the
 vertical displacement of the hull's centre of flotation (the body origin: the waterplane
 centre at rest) over the same window, in full and band-passed to the sea's wave band
-(``motion.truth``, DESIGN.md section 8). Noisy and clean IMU streams,
+(``motion.truth``, docs/DESIGN.md, "Truths and scores"). Noisy and clean IMU streams,
 windows of 1, 2 and 4 s. The estimator sees the accelerometer and the gyro (interpolated
 onto the accelerometer's stamps) in the IMU frame.
 """

@@ -1,4 +1,4 @@
-"""Motion truths, defined physically from the simulated hull (DESIGN.md section 8).
+"""Motion truths, defined physically from the simulated hull (docs/DESIGN.md, "Truths and scores").
 
 Never a formula of the paper applied to true inputs: these come from the hull geometry and
 its true pose in W (z up, z = 0 the mean water level).

@@ -1,4 +1,5 @@
-"""Running independent sweep cases, each once, into ``OUT/cases/<hash>/`` (DESIGN.md 5, 7).
+"""Running independent sweep cases, each once, into ``OUT/cases/<hash>/`` (docs/DESIGN.md,
+"File formats", "Seeds and determinism").
 
 ``run_cases(cases, "package.module:function", out_dir)`` calls the task as
 ``fn(config, case_dir) -> metrics`` for every case whose folder has no ``COMPLETE`` marker,
