@@ -19,3 +19,6 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 __version__ = "0.1.0"
+
+MAX_SEED = 2**32 - 1
+"""The largest seed a config or the CLI takes (NumPy's legacy seeds and numba's are 32-bit)."""

@@ -11,6 +11,7 @@ import os
 import sys
 from pathlib import Path
 
+from simbench import MAX_SEED
 from simbench.errors import ConfigError
 
 EXIT_USAGE = 2
@@ -341,7 +342,7 @@ def _number(kind, lo, hi, unit=""):
     return parse
 
 
-SEED = _number(int, 0, 2**32 - 1)
+SEED = _number(int, 0, MAX_SEED)
 WORKERS = _number(int, 1, 256)
 
 

@@ -17,7 +17,8 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationErr
 from simbench.algorithms import N_WATER
 from simbench.algorithms.detection import PAPER_SCAN, ScanParams
 from simbench.algorithms.stereo import SgbmParams
-from simbench.bench.datasets.writer import FORMATS as DATASET_FORMATS
+from simbench import MAX_SEED
+from simbench.bench.datasets.formats import FORMATS as DATASET_FORMATS
 from simbench.scenes.presets import ALIASES, PRESETS
 from simbench.errors import ConfigError
 
@@ -76,6 +77,8 @@ PresetName = Literal[tuple(sorted(ALIASES)) + tuple(sorted(PRESETS))]  # from th
 Resolution = Annotated[tuple[int, int], _resolution_check(32)]
 """(width, height) px of a rendered image."""
 MatchedResolution = Annotated[tuple[int, int], _resolution_check(MIN_MATCH_WIDTH)]
+Seed = Annotated[int, Field(ge=0, le=MAX_SEED)]
+"""A seed a config takes: 0 .. MAX_SEED."""
 """(width, height) px of a rendered pair that a matcher must match."""
 
 
@@ -154,7 +157,7 @@ class PaperReplication(Frozen):
 class RenderedScene(ChainConfig):
     """Camera, sea and rendering shared by the rendered experiments (SI units, angles in deg)."""
 
-    seed: int = Field(0, ge=0, le=2**32 - 1)
+    seed: Seed = 0
     camera_height_m: float = Field(0.085, gt=0.01, le=1.0)
     pitch_deg: float = Field(25.0, ge=0.0, le=80.0)
     hs_m: float = Field(0.01, ge=0.0, le=0.5, description="significant wave height; 0 = calm")
@@ -241,7 +244,7 @@ class DatasetExperiment(Frozen):
     kind: Literal["dataset"] = "dataset"
     name: str = "dataset"
     format: Literal[tuple(DATASET_FORMATS)] = "euroc"  # rosbag2: also OUT/dataset.rosbag2
-    seed: int = Field(0, ge=0, le=2**32 - 1)
+    seed: Seed = 0
     preset: PresetName = "harbor"
     layout: Literal["harbor", "pool", "fig11"] = "harbor"
     duration_s: float = Field(10.0, gt=0.0, le=3600.0)
@@ -256,7 +259,7 @@ class Table3Sim(Frozen):
 
     kind: Literal["table3_sim"] = "table3_sim"
     name: str = "table3_sim"
-    seed: int = Field(0, ge=0, le=2**32 - 1)
+    seed: Seed = 0
     presets: tuple[PresetName, ...] = ("pool", "harbor")
     duration_s: float = Field(60.0, gt=2.0, le=3600.0)
     heave_estimators: HeaveEstimators = DEFAULT_HEAVE_ESTIMATORS
@@ -268,7 +271,7 @@ class HullValidation(Frozen):
 
     kind: Literal["hull_validation"] = "hull_validation"
     name: str = "hull_validation"
-    seed: int = Field(0, ge=0, le=2**32 - 1)
+    seed: Seed = 0
     frequencies_hz: tuple[Annotated[float, Field(ge=0.1, le=3.0)], ...] = Field(
         (0.3, 0.5, 0.7, 0.9, 1.1, 1.3, 1.6, 2.0), min_length=1)
     headings_deg: tuple[Annotated[float, Field(ge=-180.0, le=180.0)], ...] = Field((0.0, 90.0), min_length=1)
@@ -306,7 +309,7 @@ class SweepHeightPitch(ChainConfig, BenchmarkTops):
 
     kind: Literal["sweep_height_pitch"] = "sweep_height_pitch"
     name: str = "sweep_height_pitch"
-    seed: int = Field(0, ge=0, le=2**32 - 1)
+    seed: Seed = 0
     scenario: Literal["family", "thresholds", "table2"] = "thresholds"
     tops_per_level: int = Field(3, ge=1, le=9, description="family and thresholds scenarios: "
                                 "tops in each true level (DEADZONE / SEMISAFE / SAFE)")
@@ -338,7 +341,7 @@ class DemoConfig(ChainConfig):
     heave estimator's R_h is recorded per frame; the first one's is the R_h the chain uses."""
 
     preset: PresetName = "harbor"
-    seed: int = Field(0, ge=0, le=2**32 - 1)
+    seed: Seed = 0
     frame_times_s: tuple[Annotated[float, Field(ge=2.0, le=60.0)], ...] = Field(
         (4.0, 6.0, 8.0), min_length=1, max_length=20)
     resolution: MatchedResolution = (848, 480)
@@ -370,8 +373,8 @@ class MotionSuite(Frozen):
     def _windows(self):
         if any(not 0.2 <= w <= self.duration_s / 2 for w in self.windows_s):
             raise ValueError(f"windows_s must lie in [0.2, duration_s / 2] s, got {self.windows_s}")
-        if any(s < 0 or s > 2**32 - 1 for s in self.seeds):
-            raise ValueError(f"seeds must lie in [0, 2^32 - 1], got {self.seeds}")
+        if any(s < 0 or s > MAX_SEED for s in self.seeds):
+            raise ValueError(f"seeds must lie in [0, {MAX_SEED}], got {self.seeds}")
         return self
 
 

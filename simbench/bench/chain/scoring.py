@@ -31,11 +31,6 @@ def class_map(object_ids: np.ndarray, underwater: np.ndarray, layout: Layout) ->
     return names
 
 
-def depth_error_ratio(samples: np.ndarray, truth: float) -> float:
-    """The paper's error ratio |mean(samples) - truth| / truth."""
-    return float(abs(np.nanmean(samples) - truth) / truth)
-
-
 def score_frame(truth, c: Corrected, rig: StereoRig, layout: Layout) -> dict:
     """Per class: truth pixels, the matcher's valid fraction, and the error statistics (m)
     of the stereo depth against the apparent depth (the matcher's own error) and of each

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from simbench import MAX_SEED
+from simbench.bench.datasets.formats import FORMATS, OutputFormat  # noqa: F401  (re-exported)
 from simbench.errors import ConfigError
 
 from simbench.io import atomic_write_bytes, atomic_write_text, write_json
@@ -39,30 +41,6 @@ LAYOUTS = ("harbor", "pool", "fig11")
 class DatasetError(ValueError):
     """A dataset that is partial, missing files or corrupt."""
 
-
-@dataclass(frozen=True)
-class OutputFormat:
-    """An output of ``simbench generate`` beside the EuRoC folder. writer:
-    ``"module:function"``, ``writer(dataset, out) -> out``, called on the complete dataset;
-    suffix: ``out`` is the dataset's sibling ``<dataset><suffix>``; what: its name in
-    messages; needs: ``"module"`` (must import) or ``"module:function"`` (called, raises
-    ConfigError) for each dependency, checked before any work starts; extra: the pip extra."""
-
-    writer: str
-    suffix: str
-    what: str
-    needs: tuple[str, ...]
-    extra: str = "camera"
-
-
-FORMATS = {"euroc": None,
-           "rosbag2": OutputFormat("simbench.bench.datasets.rosbag2:write_rosbag2", ".rosbag2",
-                                   "ROS 2 bag (MCAP)", ("rosbags.rosbag2", "rosbags.typesys")),
-           "realsense": OutputFormat("simbench.bench.datasets.realsense:write_realsense", ".db3",
-                                     "RealSense recording (rosbag2 sqlite)",
-                                     ("simbench.bench.datasets.realsense:load_pyrealsense2",))}
-"""Output formats of ``simbench generate``: the EuRoC layout always ("euroc": nothing more);
-each other format an OutputFormat (rosbag2: ``<out>.rosbag2/``, realsense: ``<out>.db3``)."""
 
 
 def _target(spec: str):
@@ -119,8 +97,8 @@ class GenerateConfig:
             raise ConfigError(f"fps: must be in (0, 90] Hz (the D435i tops out at 90), got {self.fps}")
         if self.layout not in LAYOUTS:
             raise ConfigError(f"layout: must be one of {LAYOUTS}, got {self.layout!r}")
-        if not 0 <= self.seed <= 2**32 - 1:
-            raise ConfigError(f"seed: must be in [0, 2**32 - 1], got {self.seed}")
+        if not 0 <= self.seed <= MAX_SEED:
+            raise ConfigError(f"seed: must be in [0, {MAX_SEED}], got {self.seed}")
         if not 1 <= self.spp <= 4096:
             raise ConfigError(f"spp: must be in [1, 4096], got {self.spp}")
         w, h = self.resolution
