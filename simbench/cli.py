@@ -168,7 +168,8 @@ def cmd_process(args) -> int:
 
 @_need("render")
 def cmd_generate(args) -> int:
-    from simbench.bench.datasets.writer import (FORMATS, DatasetError, GenerateConfig,
+    from simbench.bench.datasets.formats import FORMAT
+    from simbench.bench.datasets.writer import (DatasetError, GenerateConfig,
                                                 GenerationTimes, check_format, clean_partial,
                                                 generate, write_format)
     from simbench.scenes.presets import get_preset
@@ -195,7 +196,7 @@ def cmd_generate(args) -> int:
           f"{times.rendering_s:.1f} s, writing {times.writing_s:.1f} s)")
     written = write_format(args.format, path)
     if written is not None:
-        print(f"{FORMATS[args.format].what}: {written}")
+        print(f"{FORMAT.get(args.format).what}: {written}")
     return 0
 
 
@@ -387,9 +388,9 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--resolution", type=_number(int, 32, 4096, " px"), nargs=2,
                      default=(848, 480), metavar=("W", "H"))
     gen.add_argument("--spp", type=_number(int, 1, 4096), default=4)
-    from simbench.bench.datasets.writer import FORMATS
+    from simbench.bench.datasets.formats import FORMAT
 
-    gen.add_argument("--format", choices=tuple(FORMATS), default="euroc",
+    gen.add_argument("--format", choices=FORMAT.names(), default="euroc",
                      help="euroc (default); or also rosbag2: a ROS 2 bag (MCAP) in OUT.rosbag2; "
                           "or also realsense: a RealSense recording OUT.db3")
     gen.add_argument("--restart", action="store_true", help="discard a partial build, start clean")

@@ -18,8 +18,9 @@ from simbench.algorithms import N_WATER
 from simbench.algorithms.detection import PAPER_SCAN, ScanParams
 from simbench.algorithms.stereo import SgbmParams
 from simbench import MAX_SEED
-from simbench.bench.datasets.formats import FORMATS as DATASET_FORMATS
-from simbench.scenes.presets import ALIASES, PRESETS
+from simbench.bench.datasets.formats import FORMAT
+from simbench.scenes.layout import LAYOUT
+from simbench.scenes.presets import PRESET
 from simbench.errors import ConfigError
 
 from .registry import (DEPTH_METHOD, HEAVE_ESTIMATOR, MATCHER, RISK_ASSESSOR, check_names,
@@ -73,7 +74,20 @@ def _resolution_check(min_width: int):
 
 MIN_MATCH_WIDTH = SgbmParams().num_disparities + SgbmParams().block_size - 1
 """Narrowest image (px) the built-in matchers can match: SGBM's disparity range plus its block."""
-PresetName = Literal[tuple(sorted(ALIASES)) + tuple(sorted(PRESETS))]  # from the registry
+
+
+def _registered(registry, name: str) -> str:
+    if name not in registry:
+        raise ValueError(f"unknown {registry.field} {name!r}; {registry.available()}")
+    return name
+
+
+def _preset_name(name: str) -> str:
+    return _registered(PRESET, name)
+
+
+PresetName = Annotated[str, AfterValidator(_preset_name)]
+"""A preset's name, as the registry (``scenes.presets.PRESET``) knows it."""
 Resolution = Annotated[tuple[int, int], _resolution_check(32)]
 """(width, height) px of a rendered image."""
 MatchedResolution = Annotated[tuple[int, int], _resolution_check(MIN_MATCH_WIDTH)]
@@ -243,10 +257,10 @@ class DatasetExperiment(Frozen):
 
     kind: Literal["dataset"] = "dataset"
     name: str = "dataset"
-    format: Literal[tuple(DATASET_FORMATS)] = "euroc"  # rosbag2: also OUT/dataset.rosbag2
+    format: Annotated[str, AfterValidator(lambda v: _registered(FORMAT, v))] = "euroc"  # rosbag2: also OUT/dataset.rosbag2
     seed: Seed = 0
     preset: PresetName = "harbor"
-    layout: Literal["harbor", "pool", "fig11"] = "harbor"
+    layout: Annotated[str, AfterValidator(lambda v: _registered(LAYOUT, v))] = "harbor"
     duration_s: float = Field(10.0, gt=0.0, le=3600.0)
     fps: float = Field(10.0, gt=0.0, le=90.0)
     resolution: Resolution = (848, 480)

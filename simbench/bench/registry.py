@@ -25,21 +25,19 @@ import hashlib
 import importlib
 import sys
 from dataclasses import dataclass
-from functools import lru_cache, reduce
+from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
 from typing import Callable
 
 from simbench.errors import ConfigError
+from simbench.plugins import Registry, load_object, registered  # noqa: F401  (re-exported)
 
 
-@dataclass(frozen=True)
-class Stage:
-    """A plug-in stage: the config field that names it, its entry-point group, its contract."""
-
-    field: str
-    group: str
-    contract: str
+class Stage(Registry):
+    """A plug-in stage: a Registry (simbench.plugins) whose names come from its entry-point
+    group only (simbench's built-ins too, through its pyproject) and whose entries are
+    callables; a config may also name any ``"package.module:function"``."""
 
 
 MATCHER = Stage("matcher", "simbench.matchers",
@@ -58,24 +56,6 @@ RISK_ASSESSOR = Stage("assessors", "simbench.risk_assessors",
                      "estimated R_h and D_change -> detections with D_ob and level, and a "
                      "(H, W) label image (simbench.algorithms.assessment)")
 STAGES = (MATCHER, DEPTH_METHOD, HEAVE_ESTIMATOR, RISK_ASSESSOR)
-
-
-def load_object(target: str, what: str = "target"):
-    """The object named by ``"package.module:attr"``; ConfigError if it cannot be loaded."""
-    module, sep, attr = target.partition(":")
-    if not (module and sep and attr):
-        raise ConfigError(f"{what}: must look like 'package.module:function', got {target!r}")
-    try:
-        return reduce(getattr, attr.split("."), importlib.import_module(module))
-    except (ImportError, AttributeError) as err:
-        raise ConfigError(f"{what}: {target!r} cannot be loaded: {err}") from None
-
-
-@lru_cache(maxsize=None)
-def registered(group: str) -> dict[str, str]:
-    """``{name: "module:attr"}`` of an entry-point group, sorted by name."""
-    return {ep.name: ep.value for ep in sorted(metadata.entry_points(group=group),
-                                               key=lambda ep: ep.name)}
 
 
 def _available(stage: Stage) -> str:

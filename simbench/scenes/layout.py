@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from simbench.plugins import Registry
+
 KINDS = ("rock", "box", "pillar", "stone")
 """Allowed `Obstacle.kind` values."""
 
@@ -516,3 +518,9 @@ def pool_layout(seed: int | np.random.SeedSequence = 0) -> Layout:
 def harbor_layout(seed: int | np.random.SeedSequence = 0) -> Layout:
     """Random obstacles in 0.8 m deep nearshore harbor water."""
     return _random_layout("harbor", 0.80, (-0.5, 6.0, -4.0, 4.0), seed, 3)
+
+
+LAYOUT = Registry("layout", "simbench.layouts", "layout(seed) -> Layout",
+                  {"harbor": harbor_layout, "pool": pool_layout, "fig11": fig11_layout})
+"""Every layout a dataset config can name: the built-ins and any a package registers in the
+entry-point group ``simbench.layouts`` (``name = "module:function"``, seed -> Layout)."""

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from simbench.errors import ConfigError
+from simbench.plugins import Registry
 from simbench.wave import Spectrum
 
 from .disturbance import Gusts, HeadingHold, PropellerVibration
@@ -139,12 +140,16 @@ PRESETS = {
         propulsion=Propulsion(speed_mps=PAPER_SPEED_MPS, lookahead_m=math.inf)),
 }
 ALIASES = {"pool": "pool-v2", "harbor": "harbor-v2"}
+PRESET = Registry("preset", "simbench.presets", "a simbench.scenes.presets.Preset",
+                  {**PRESETS, **{alias: PRESETS[key] for alias, key in ALIASES.items()}})
+"""Every preset a config can name: the versioned built-ins, their aliases, and any a package
+registers in the entry-point group ``simbench.presets`` (``name = "module:PRESET_OBJECT"``)."""
 
 
 def get_preset(name: str) -> Preset:
-    """The preset called ``name`` (a versioned name or an alias); ConfigError otherwise."""
-    key = ALIASES.get(name, name)
-    if key not in PRESETS:
-        allowed = ", ".join(sorted(PRESETS) + sorted(ALIASES))
-        raise ConfigError(f"preset: unknown preset {name!r}; allowed: {allowed}")
-    return PRESETS[key]
+    """The preset called ``name`` (a versioned name, an alias or a registered one);
+    ConfigError otherwise."""
+    preset = PRESET.get(name)
+    if not isinstance(preset, Preset):
+        raise ConfigError(f"preset: {name!r} is not a Preset; expected {PRESET.contract}")
+    return preset

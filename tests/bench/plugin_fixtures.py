@@ -118,3 +118,40 @@ def stereo_bm(left, right):
     disp = bm.compute(left, right).astype(np.float32) / 16.0
     disp[disp < bm.getMinDisparity()] = np.nan
     return disp
+
+
+# --- an out-of-tree preset, layout and output format (registered by entry point in tests)
+
+def _calm_harbor():
+    from dataclasses import replace
+
+    from simbench.scenes.presets import PRESETS
+
+    return replace(PRESETS["harbor-v2"], name="harbor-glass", hs=0.0005)
+
+
+CALM_HARBOR = _calm_harbor()
+"""A preset: the harbor with glassy water (Hs 0.5 mm)."""
+
+
+def one_box_layout(seed):
+    """A layout: one box whose top is 12 cm deep, 0.6 m ahead (the seed only sets its look)."""
+    from simbench.scenes.layout import benchmark_layout
+
+    return benchmark_layout([0.12], [0.6], [0.0], seed=seed)
+
+
+def write_listing(dataset, out):
+    """An output format's writer: the dataset's file names, one per line, into ``out``."""
+    names = sorted(p.relative_to(dataset).as_posix() for p in Path(dataset).rglob("*") if p.is_file())
+    Path(out).write_text("\n".join(names) + "\n")
+    return Path(out)
+
+
+def _listing_format():
+    from simbench.bench.datasets.formats import OutputFormat
+
+    return OutputFormat("tests.bench.plugin_fixtures:write_listing", ".txt", "file listing", ())
+
+
+LISTING = _listing_format()

@@ -169,6 +169,55 @@ def test_no_committed_baseline_carries_a_code_identity():
     assert "code" not in doc
 
 
+def _entry_points(monkeypatch, by_group: dict):
+    from simbench import plugins
+
+    real = plugins.registered
+    monkeypatch.setattr(plugins, "registered", lambda group: by_group.get(group) or real(group))
+
+
+def test_a_preset_layout_and_output_format_register_by_entry_point_like_a_matcher(tmp_path, monkeypatch):
+    """One registry type: a package adds a preset, a layout and an output format through
+    their entry-point groups and every config and command can name them."""
+    from simbench.bench.config import DemoConfig, parse_experiment
+    from simbench.bench.datasets.formats import FORMAT
+    from simbench.bench.datasets.writer import GenerateConfig, write_format
+    from simbench.scenes.layout import LAYOUT, Layout
+    from simbench.scenes.presets import get_preset
+
+    with pytest.raises(ConfigError, match="preset: unknown name 'glass'"):
+        get_preset("glass")
+    _entry_points(monkeypatch, {"simbench.presets": {"glass": f"{FIXTURES}:CALM_HARBOR"},
+                                "simbench.layouts": {"one_box": f"{FIXTURES}:one_box_layout"},
+                                "simbench.output_formats": {"listing": f"{FIXTURES}:LISTING"}})
+    assert get_preset("glass").name == "harbor-glass" and get_preset("glass").hs == 0.0005
+    assert DemoConfig(preset="glass").preset == "glass"
+    lay = LAYOUT.get("one_box")(3)
+    assert isinstance(lay, Layout) and lay.obstacles[0].top_z == pytest.approx(-0.12)
+    assert GenerateConfig(layout="one_box", preset="glass").layout == "one_box"
+    assert parse_experiment({"kind": "dataset", "layout": "one_box", "format": "listing"}).format == "listing"
+    data = tmp_path / "dataset"
+    (data / "mav0").mkdir(parents=True)
+    (data / "mav0" / "a.csv").write_text("x")
+    out = write_format("listing", data)
+    assert out == tmp_path / "dataset.txt" and out.read_text() == "mav0/a.csv\n"
+    assert "listing" in FORMAT.names() and "euroc" in FORMAT.names()
+
+
+def test_a_plugin_overrides_a_builtin_only_when_it_says_so(monkeypatch):
+    from simbench.scenes.presets import get_preset
+
+    _entry_points(monkeypatch, {"simbench.presets": {"pool": f"{FIXTURES}:CALM_HARBOR"}})
+    with pytest.raises(ConfigError, match="reuses a built-in's name; name it 'override.pool'"):
+        get_preset("pool")
+    _entry_points(monkeypatch, {"simbench.presets": {"override.pool": f"{FIXTURES}:CALM_HARBOR"}})
+    assert get_preset("pool").name == "harbor-glass"
+    assert get_preset("harbor").name == "harbor-v2"
+    _entry_points(monkeypatch, {"simbench.presets": {"override.sea": f"{FIXTURES}:CALM_HARBOR"}})
+    with pytest.raises(ConfigError, match="overrides nothing"):
+        get_preset("pool")
+
+
 def test_a_third_party_experiment_kind_runs_through_the_entry_point_group(tmp_path, monkeypatch):
     from simbench.bench.runner import run_experiment
 

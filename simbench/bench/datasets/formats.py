@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from simbench.plugins import Registry
+
 
 @dataclass(frozen=True)
 class OutputFormat:
@@ -29,3 +31,9 @@ FORMATS = {"euroc": None,
                                      ("simbench.bench.datasets.realsense:load_pyrealsense2",))}
 """Output formats of ``simbench generate``: the EuRoC layout always ("euroc": nothing more);
 each other format an OutputFormat (rosbag2: ``<out>.rosbag2/``, realsense: ``<out>.db3``)."""
+
+
+FORMAT = Registry("format", "simbench.output_formats",
+                  "an OutputFormat (simbench.bench.datasets.formats)", FORMATS)
+"""Every output format ``simbench generate`` can write: FORMATS and any a package registers in
+the entry-point group ``simbench.output_formats`` (``name = "module:AN_OUTPUT_FORMAT"``)."""

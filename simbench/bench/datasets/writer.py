@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from simbench import MAX_SEED
-from simbench.bench.datasets.formats import FORMATS, OutputFormat  # noqa: F401  (re-exported)
+from simbench.bench.datasets.formats import FORMAT, FORMATS, OutputFormat  # noqa: F401  (re-exported)
 from simbench.errors import ConfigError
 
 from simbench.io import atomic_write_bytes, atomic_write_text, write_json
@@ -35,7 +35,6 @@ CAM_HEADER = "#timestamp [ns],filename"
 CHUNK_S = 10.0
 """Seconds of the run simulated, written and rendered per piece (memory holds one piece)."""
 FOLDERS = ("cam0", "cam1", "depth0", "apparent0", "objects0")
-LAYOUTS = ("harbor", "pool", "fig11")
 
 
 class DatasetError(ValueError):
@@ -54,7 +53,7 @@ def _target(spec: str):
 
 def check_format(name: str) -> None:
     """ConfigError (one line, naming the extra) if format ``name`` cannot be written here."""
-    fmt = FORMATS[name]
+    fmt = FORMAT.get(name)
     for spec in fmt.needs if fmt else ():
         try:
             target = _target(spec)
@@ -68,7 +67,7 @@ def check_format(name: str) -> None:
 def write_format(name: str, dataset: Path | str) -> Path | None:
     """Write the complete dataset at ``dataset`` in format ``name`` to its sibling path
     (OutputFormat.suffix); that path, or None for "euroc" (the dataset is all)."""
-    fmt = FORMATS[name]
+    fmt = FORMAT.get(name)
     if fmt is None:
         return None
     check_format(name)
@@ -95,8 +94,10 @@ class GenerateConfig:
             raise ConfigError(f"duration_s: must be in (0, 3600] s, got {self.duration_s}")
         if not 0 < self.fps <= 90:
             raise ConfigError(f"fps: must be in (0, 90] Hz (the D435i tops out at 90), got {self.fps}")
-        if self.layout not in LAYOUTS:
-            raise ConfigError(f"layout: must be one of {LAYOUTS}, got {self.layout!r}")
+        from simbench.scenes.layout import LAYOUT
+
+        if self.layout not in LAYOUT:
+            raise ConfigError(f"layout: unknown name {self.layout!r}; {LAYOUT.available()}")
         if not 0 <= self.seed <= MAX_SEED:
             raise ConfigError(f"seed: must be in [0, {MAX_SEED}], got {self.seed}")
         if not 1 <= self.spp <= 4096:
@@ -115,9 +116,9 @@ class GenerateConfig:
 
 
 def _layout(cfg: GenerateConfig):
-    from simbench.scenes import layout as L
+    from simbench.scenes.layout import LAYOUT
 
-    return {"harbor": L.harbor_layout, "pool": L.pool_layout, "fig11": L.fig11_layout}[cfg.layout](cfg.seed)
+    return LAYOUT.get(cfg.layout)(cfg.seed)
 
 
 def _yaml(d: dict) -> str:
