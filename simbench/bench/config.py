@@ -257,7 +257,8 @@ class DatasetExperiment(Frozen):
 
     kind: Literal["dataset"] = "dataset"
     name: str = "dataset"
-    format: Annotated[str, AfterValidator(lambda v: _registered(FORMAT, v))] = "euroc"  # rosbag2: also OUT/dataset.rosbag2
+    # rosbag2: also OUT/dataset.rosbag2 (datasets.formats.FORMAT)
+    format: Annotated[str, AfterValidator(lambda v: _registered(FORMAT, v))] = "euroc"
     seed: Seed = 0
     preset: PresetName = "harbor"
     layout: Annotated[str, AfterValidator(lambda v: _registered(LAYOUT, v))] = "harbor"

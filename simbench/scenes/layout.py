@@ -354,8 +354,9 @@ def _family_obstacle(kind: str, obj_id: int, rng: np.random.Generator, top_depth
                      seabed: float, xy, albedo: float, tex: int) -> Obstacle:
     """One family obstacle at plan position ``xy`` (m, W). box: a 5-10 cm top at
     ``top_depth``, any yaw, on the seabed; rock: an ellipsoid resting on the seabed with its
-    pole at ``top_depth``, 0.8-1.2 times as wide as high (radii at most 6 cm); pillar: radius 3-6 cm from the seabed
-    to 5-30 cm above the water; debris: a 5-12 cm flat box or rock 2-6 cm high on the seabed."""
+    pole at ``top_depth``, 0.8-1.2 times as wide as high (radii at most 6 cm); pillar:
+    radius 3-6 cm from the seabed to 5-30 cm above the water; debris: a 5-12 cm flat box or
+    rock 2-6 cm high on the seabed."""
     yaw = float(rng.uniform(-math.pi, math.pi))
     if kind == "box":
         side = rng.uniform(0.05, 0.10, 2)
@@ -404,7 +405,9 @@ def family_layout(deadzone_max_m: float, safe_min_m: float, seed: int | np.rando
     for _ in range(100):  # a draw that paints itself into a corner starts over
         placed: list[Obstacle] = []
         for i, (kind, top) in enumerate(zip(kinds, tops)):
-            reach = (ranges_m[0], max(ranges_m[1], FAMILY_PILLAR_RANGES_M[1])) if kind == "pillar" else ranges_m
+            reach = ranges_m
+            if kind == "pillar":
+                reach = (ranges_m[0], max(ranges_m[1], FAMILY_PILLAR_RANGES_M[1]))
             for _ in range(200):
                 r, b = rng.uniform(*reach), rng.uniform(lo, hi)
                 ob = _family_obstacle(kind, i + 1, rng, float(top), seabed_depth,

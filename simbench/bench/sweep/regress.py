@@ -34,28 +34,29 @@ TOLERANCES = (
     # rendered cases: the renders' last bits move with the CPU (Embree, Dr.Jit's vector
     # width), which moves the matcher's pixels near edges. Each tolerance covers the largest
     # move measured between the native and sse42 paths on this suite (in parentheses; the
-    # Hs 3 cm 'chop' cases move most), about twice it where that still means something
+    # Hs 3 cm 'chop3' cases move most), about twice it where that still means something
     # the median top error ratio of one case rests on its 3-8 visible tops: on the family's
     # small tops at 424 x 240 one top flips it (0.06 -> 1.33 between native and sse42), so
-    # only the median over the suite's cases is compared (measured spread 0.004)
-    ("pooled_median_error_ratio", True, 0.01, 0.2),
-    ("median_abs", True, 0.001, 0.01),             # m (0.00027)
-    ("p95_abs", True, 0.002, 0.05),                # m (0.00099 on 0.37 m)
-    ("risk_pixels/false_safe_rate", True, 0.08),   # (0.039)
-    # per-obstacle rates of one case rest on 5-12 obstacles: one obstacle moves them by
-    # 0.1-0.2 (measured 0.2), so a case catches two; the rates pooled over the suite's
-    # ~500 judged obstacles a method catch small drifts (measured <= 0.012)
+    # only the median over the suite's cases is compared (measured 0.0081 on 0.052)
+    ("pooled_median_error_ratio", True, 0.02, 0.3),
+    ("median_abs", True, 0.001, 0.01),             # m (0.00029)
+    ("p95_abs", True, 0.002, 0.05),                # m (0.00099 on 0.11 m)
+    ("risk_pixels/false_safe_rate", True, 0.08),   # (0.045)
+    # per-obstacle rates of one case rest on 5-14 obstacles: one obstacle moves them by
+    # 0.07-0.2 (measured 0.14), so a case catches two; the rates pooled over the suite's
+    # ~550 judged obstacles a method catch small drifts (measured spreads in parentheses,
+    # all on raw through paper; depth x 1.1 in exact's place moves exact's by 0.085 and 0.18)
     ("risk/false_safe_rate", True, 0.26),
     ("risk/false_alarm_rate", True, 0.26),
-    ("pooled_false_safe_rate", True, 0.03),        # (0.012)
-    ("pooled_false_alarm_rate", True, 0.03),       # (0.012)
-    ("pooled_cost", True, 0.08),                   # per obstacle (0.039)
-    ("pooled_false_detections_per_frame", True, 0.3),  # (0.1)
-    ("valid_fraction", False, 0.02),               # (0.0022)
+    ("pooled_false_safe_rate", True, 0.04),        # (0.021)
+    ("pooled_false_alarm_rate", True, 0.03),       # (0.016)
+    ("pooled_cost", True, 0.1),                    # per obstacle (0.054)
+    ("pooled_false_detections_per_frame", True, 0.3),  # (0.125)
+    ("valid_fraction", False, 0.02),               # (0.0015)
     # scans: 1-6 clusters a case, one cluster moves a case's precision by up to 0.5 (measured
     # 0.5): the means over the suite's cases are compared (one cluster moves them by 1/80)
-    ("pooled_mean_recall", False, 0.05),
-    ("pooled_mean_precision", False, 0.05),
+    ("pooled_mean_recall", False, 0.05),           # (0.0025)
+    ("pooled_mean_precision", False, 0.05),        # (0.0125)
     ("benchmarks_visible", False, 2.0),            # tops (1)
     ("false_clusters", True, 2.0),                 # (1)
 )
