@@ -9,9 +9,10 @@ the same groups in its pyproject, so built-ins and third-party code take one pat
 - ``simbench.heave_estimators``: ``estimator(acc, gyro, fs) -> float``;
 - ``simbench.risk_assessors``: ``assessor(points_p, *, params) -> Assessment``.
 
-Experiment kinds: ``EXPERIMENTS`` (kind -> config model, runner, whether it sweeps, what it
-writes), plus third-party kinds through the entry-point group ``simbench.experiments``
-(each entry point names an ``ExperimentKind``). Everything is loaded lazily, by import path.
+Experiment kinds: ``EXPERIMENT``, a Registry of ``EXPERIMENTS`` (kind -> config model,
+runner, whether it sweeps, what it writes) plus third-party kinds through the entry-point
+group ``simbench.experiments`` (each entry point names an ``ExperimentKind``; replacing a
+built-in kind takes ``override.<kind>``). Everything is loaded lazily, by import path.
 
 Code identity: ``identity(stage, name)`` names the function and hashes the source files of
 the package that defines it (every ``.py`` and data file under its top-level package, or the
@@ -244,15 +245,21 @@ EXPERIMENTS: dict[str, ExperimentKind] = {
 EXPERIMENT_GROUP = "simbench.experiments"
 
 
+EXPERIMENT = Registry("kind", EXPERIMENT_GROUP, "an ExperimentKind (simbench.bench.registry)",
+                      EXPERIMENTS)
+"""Every experiment kind: simbench's (EXPERIMENTS) and those of the ``simbench.experiments``
+entry-point group; a package replaces a built-in kind only as ``override.<kind>``."""
+
+
 def experiment_kinds() -> dict[str, ExperimentKind]:
     """Every kind: simbench's and those of the ``simbench.experiments`` entry-point group."""
-    kinds = dict(EXPERIMENTS)
-    for name, target in registered(EXPERIMENT_GROUP).items():
-        kind = load_object(target, f"experiment kind {name!r}")
+    kinds = {}
+    for name in EXPERIMENT.names():
+        kind = EXPERIMENT.get(name)
         if not isinstance(kind, ExperimentKind):
             raise ConfigError(f"entry point {name!r} in {EXPERIMENT_GROUP} must name an "
                               f"ExperimentKind, got {type(kind).__name__}")
-        kinds.setdefault(name, kind)
+        kinds[name] = kind
     return kinds
 
 

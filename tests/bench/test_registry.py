@@ -221,9 +221,7 @@ def test_a_plugin_overrides_a_builtin_only_when_it_says_so(monkeypatch):
 def test_a_third_party_experiment_kind_runs_through_the_entry_point_group(tmp_path, monkeypatch):
     from simbench.bench.runner import run_experiment
 
-    real = registry.registered
-    monkeypatch.setattr(registry, "registered", lambda group: {"toy": f"{FIXTURES}:TOY"}
-                        if group == registry.EXPERIMENT_GROUP else real(group))
+    _entry_points(monkeypatch, {registry.EXPERIMENT_GROUP: {"toy": f"{FIXTURES}:TOY"}})
     cfg = parse_experiment({"kind": "toy", "value": 2.5})
     assert run_experiment(cfg, tmp_path) == {"twice": 5.0}
     assert json.loads((tmp_path / "toy.json").read_text()) == {"value": 2.5}
@@ -254,3 +252,11 @@ def test_nominal_gravity_integrates_a_bias_the_debiased_variants_do_not():
     assert algorithm1_debiased(acc, gyro, fs) == pytest.approx(0.04, rel=0.05)
     assert algorithm1_online(acc, gyro, fs) == pytest.approx(0.04, rel=0.05)
     assert algorithm1(acc, gyro, fs) > 1.2 * 0.04  # the paper's fixed g: the bias shows up
+
+
+def test_a_plugin_replaces_a_builtin_experiment_kind_only_by_override(monkeypatch):
+    _entry_points(monkeypatch, {registry.EXPERIMENT_GROUP: {"table2_sim": f"{FIXTURES}:TOY"}})
+    with pytest.raises(ConfigError, match="reuses a built-in's name"):
+        registry.experiment_kinds()
+    _entry_points(monkeypatch, {registry.EXPERIMENT_GROUP: {"override.table2_sim": f"{FIXTURES}:TOY"}})
+    assert registry.experiment_kind("table2_sim") is registry.load_object(f"{FIXTURES}:TOY")
