@@ -252,20 +252,39 @@ class Fig11Scans(RenderedScene):
     safety_coefficient: float = Field(PAPER_SCAN.safety_coefficient, ge=1.0, le=10.0)
 
 
-class DatasetExperiment(Frozen):
+LayoutName = Annotated[str, AfterValidator(lambda v: _registered(LAYOUT, v))]
+"""A layout's name, as the registry (``scenes.layout.LAYOUT``) knows it."""
+
+
+class GenerateSettings(Frozen):
+    """What ``simbench generate`` makes, typed once for the ``dataset`` kind, the command and
+    ``datasets.writer.GenerateConfig`` (which validates through it). preset; layout: the
+    obstacle layout; duration_s, fps: length (s) and camera rate (Hz); resolution, spp:
+    rendering; seed: root seed (waves, IMU noise, layout, rendering)."""
+
+    seed: Seed = 0
+    preset: PresetName = "harbor"
+    layout: LayoutName = "harbor"
+    duration_s: float = Field(10.0, gt=0.0, le=3600.0)
+    fps: float = Field(10.0, gt=0.0, le=90.0, description="the D435i tops out at 90 Hz")
+    resolution: Resolution = (848, 480)
+    spp: int = Field(4, ge=1, le=4096)
+
+    @model_validator(mode="after")
+    def _frames(self):
+        if int(self.duration_s * self.fps + 1e-9) < 1:
+            raise ValueError(f"duration_s {self.duration_s:g} s at fps {self.fps:g} gives no frame; "
+                             f"need duration_s >= 1 / fps = {1 / self.fps:g} s")
+        return self
+
+
+class DatasetExperiment(GenerateSettings):
     """A EuRoC-layout dataset (``simbench generate`` as a file), written to OUT/dataset."""
 
     kind: Literal["dataset"] = "dataset"
     name: str = "dataset"
     # rosbag2: also OUT/dataset.rosbag2 (datasets.formats.FORMAT)
     format: Annotated[str, AfterValidator(lambda v: _registered(FORMAT, v))] = "euroc"
-    seed: Seed = 0
-    preset: PresetName = "harbor"
-    layout: Annotated[str, AfterValidator(lambda v: _registered(LAYOUT, v))] = "harbor"
-    duration_s: float = Field(10.0, gt=0.0, le=3600.0)
-    fps: float = Field(10.0, gt=0.0, le=90.0)
-    resolution: Resolution = (848, 480)
-    spp: int = Field(4, ge=1, le=4096)
 
 
 class Table3Sim(Frozen):

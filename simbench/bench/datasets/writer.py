@@ -23,7 +23,6 @@ from pathlib import Path
 
 import numpy as np
 
-from simbench import MAX_SEED
 from simbench.bench.datasets.formats import FORMAT, FORMATS, OutputFormat  # noqa: F401  (re-exported)
 from simbench.errors import ConfigError
 
@@ -77,9 +76,8 @@ def write_format(name: str, dataset: Path | str) -> Path | None:
 
 @dataclass(frozen=True)
 class GenerateConfig:
-    """What to generate. preset: 'harbor' / 'pool' (or versioned); duration_s, fps: length
-    and camera rate; layout: obstacle layout ('harbor', 'pool', 'fig11'); resolution, spp:
-    rendering; seed: root seed (waves, IMU noise, layout, rendering)."""
+    """What to generate: the fields of ``bench.config.GenerateSettings`` (their meaning and
+    ranges are stated there, once), as a plain domain object the generator reads."""
 
     preset: str = "harbor"
     duration_s: float = 10.0
@@ -90,24 +88,17 @@ class GenerateConfig:
     spp: int = 4
 
     def __post_init__(self) -> None:
-        if not 0 < self.duration_s <= 3600:
-            raise ConfigError(f"duration_s: must be in (0, 3600] s, got {self.duration_s}")
-        if not 0 < self.fps <= 90:
-            raise ConfigError(f"fps: must be in (0, 90] Hz (the D435i tops out at 90), got {self.fps}")
-        from simbench.scenes.layout import LAYOUT
+        from simbench.bench.config import GenerateSettings, validated
 
-        if self.layout not in LAYOUT:
-            raise ConfigError(f"layout: unknown name {self.layout!r}; {LAYOUT.available()}")
-        if not 0 <= self.seed <= MAX_SEED:
-            raise ConfigError(f"seed: must be in [0, {MAX_SEED}], got {self.seed}")
-        if not 1 <= self.spp <= 4096:
-            raise ConfigError(f"spp: must be in [1, 4096], got {self.spp}")
-        w, h = self.resolution
-        if not (32 <= w <= 4096 and 32 <= h <= 4096):
-            raise ConfigError(f"resolution: width and height must be in [32, 4096] px, got {w} {h}")
-        if self.frame_times.size == 0:
-            raise ConfigError(f"duration_s: {self.duration_s} s at fps {self.fps} gives no frame; "
-                              f"need duration_s >= 1 / fps = {1 / self.fps:g} s")
+        fields = {**asdict(self), "resolution": list(self.resolution)}
+        validated(GenerateSettings, fields, "generate")  # ConfigError naming the field
+
+    @classmethod
+    def of(cls, settings) -> "GenerateConfig":
+        """The config of validated ``GenerateSettings`` (a ``dataset`` experiment's)."""
+        return cls(preset=settings.preset, duration_s=settings.duration_s, fps=settings.fps,
+                   seed=settings.seed, layout=settings.layout,
+                   resolution=tuple(settings.resolution), spp=settings.spp)
 
     @property
     def frame_times(self) -> np.ndarray:

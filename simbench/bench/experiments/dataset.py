@@ -13,8 +13,7 @@ from simbench.bench.datasets.writer import (GenerateConfig, GenerationTimes, che
 
 def run(cfg, out: Path, ctx) -> dict:
     """Generate the dataset; its path, frame count and the time split (s)."""
-    gen = GenerateConfig(preset=cfg.preset, duration_s=cfg.duration_s, fps=cfg.fps, seed=cfg.seed,
-                         layout=cfg.layout, resolution=tuple(cfg.resolution), spp=cfg.spp)
+    gen = GenerateConfig.of(cfg)
     check_format(cfg.format)
     times = GenerationTimes()
     path = generate(gen, out / "dataset", times=times)
