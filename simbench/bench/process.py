@@ -42,9 +42,11 @@ from simbench.algorithms.heave import estimate
 from simbench.bench.chain.pipeline import Chain, Corrected, apply_methods, process, scans_for
 from simbench.bench.datasets.recording import Recording
 from simbench.errors import ConfigError
+from simbench.scenes.hull import Hull
 
 WINDOW_S = 2.0
-HULL_L_M, HULL_W_M = 0.82, 0.52  # USV-G (paper Table I): Eq. 11's lever arms
+HULL = Hull()
+"""USV-G (paper Table I): Eq. 11's lever arms are its length and width."""
 SOURCES = ("ir", "depth")
 """What the chain starts from: the IR pair (through the matcher) or the camera's depth."""
 
@@ -153,7 +155,7 @@ def imu_motion(rec: Recording, t_ns: int, window_s: float = WINDOW_S,
     est = estimate(level[sel, 2], fs, n / fs, 5, gravity="mean")  # the window the IMU covers
     roll, pitch = tilt_from_accel(level[sel], smooth=min(SMOOTH_SAMPLES, n))
     return {"heave_range_m": float(est.range_m), "heave_frequency_hz": float(est.dominant_hz),
-            "draft_change_m": float(np.max(draft_change(HULL_L_M, HULL_W_M, roll, pitch))),
+            "draft_change_m": float(np.max(draft_change(HULL.length_m, HULL.width_m, roll, pitch))),
             "imu_samples": n, "window_s": n / fs}
 
 

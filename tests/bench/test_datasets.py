@@ -335,10 +335,11 @@ def test_the_dataset_as_a_ros2_bag_opens_with_rosbags_and_mcap(dataset, tmp_path
     mcap_reader = pytest.importorskip("mcap.reader")
     from rosbags.highlevel import AnyReader
 
-    from simbench.bench.datasets.rosbag2 import TOPICS, bag_path, write_rosbag2
+    from simbench.bench.datasets.formats import output_path
+    from simbench.bench.datasets.rosbag2 import TOPICS, write_rosbag2
 
     ds = open_dataset(dataset)
-    bag = write_rosbag2(dataset, bag_path(tmp_path / "harbor"))
+    bag = write_rosbag2(dataset, output_path("rosbag2", tmp_path / "harbor"))
     assert bag.name == "harbor.rosbag2" and not list(tmp_path.glob(".*partial*"))
     expected = {TOPICS["infra1"]: len(ds), TOPICS["infra2"]: len(ds), TOPICS["info1"]: len(ds),
                 TOPICS["info2"]: len(ds), TOPICS["imu"]: len(ds.imu_t), TOPICS["odom"]: len(ds.gt_t),

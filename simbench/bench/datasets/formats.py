@@ -37,3 +37,16 @@ FORMAT = Registry("format", "simbench.output_formats",
                   "an OutputFormat (simbench.bench.datasets.formats)", FORMATS)
 """Every output format ``simbench generate`` can write: FORMATS and any a package registers in
 the entry-point group ``simbench.output_formats`` (``name = "module:AN_OUTPUT_FORMAT"``)."""
+
+
+def output_path(name: str, dataset):
+    """Where format ``name`` puts the dataset at ``dataset``: its sibling
+    ``<dataset><suffix>`` (the dataset's own folder is hash-verified and holds only what its
+    manifest lists); None for "euroc" (the dataset is all)."""
+    from pathlib import Path
+
+    fmt = FORMAT.get(name)
+    if fmt is None:
+        return None
+    dataset = Path(dataset)
+    return dataset.with_name(dataset.name + fmt.suffix)

@@ -30,14 +30,6 @@ import numpy as np
 from simbench.bench.datasets.euroc_imu import quat_from_matrix
 from simbench.bench.datasets.reader import open_dataset, sensor_yaml
 
-def bag_path(dataset: Path | str) -> Path:
-    """Where ``simbench generate --format rosbag2`` puts the bag of the dataset at ``dataset``:
-    the sibling folder ``<dataset>.rosbag2`` (the dataset's own folder is hash-verified and
-    holds only what its manifest lists)."""
-    dataset = Path(dataset)
-    return dataset.with_name(dataset.name + ".rosbag2")
-
-
 PREFIX = "/camera/camera"
 TOPICS = {
     "infra1": f"{PREFIX}/infra1/image_rect_raw", "infra2": f"{PREFIX}/infra2/image_rect_raw",

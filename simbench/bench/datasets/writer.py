@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from simbench.bench.datasets.formats import FORMAT, FORMATS, OutputFormat  # noqa: F401  (re-exported)
+from simbench.bench.datasets.formats import FORMAT, FORMATS, OutputFormat, output_path  # noqa: F401
 from simbench.errors import ConfigError
 
 from simbench.io import atomic_write_bytes, atomic_write_text, write_json
@@ -70,8 +70,7 @@ def write_format(name: str, dataset: Path | str) -> Path | None:
     if fmt is None:
         return None
     check_format(name)
-    dataset = Path(dataset)
-    return _target(fmt.writer)(dataset, dataset.with_name(dataset.name + fmt.suffix))
+    return _target(fmt.writer)(Path(dataset), output_path(name, dataset))
 
 
 @dataclass(frozen=True)
