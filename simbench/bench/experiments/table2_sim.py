@@ -18,9 +18,12 @@ from simbench.algorithms import N_WATER
 from simbench.algorithms.camera import StereoRig
 from simbench.bench.chain.frames import MIN_TOP_PIXELS, jonswap_sea, render_frame, top_masks, top_medians
 from simbench.bench.chain.pipeline import Chain, process
-from simbench.bench.config import DEFAULT_METHODS
+from simbench.bench.config import DEFAULT_METHODS, BenchmarkTops
 from simbench.render.scene_cache import SceneCache
 from simbench.scenes.layout import benchmark_layout
+
+
+_TOPS = BenchmarkTops().benchmarks_si()
 
 
 @dataclass(frozen=True)
@@ -32,10 +35,10 @@ class Table2Setup:
     sample each; seed: wave phases; resolution, spp: rendering; chain: matcher and methods.
     """
 
-    depths: tuple[float, ...] = (0.11, 0.14, 0.17, 0.20, 0.21, 0.29, 0.38)
-    # the mean horizontal range of each benchmark's samples, recovered from Table II (cm / 100)
-    ranges: tuple[float, ...] = (0.677, 0.556, 0.502, 0.709, 0.711, 0.568, 0.749)
-    bearings: tuple[float, ...] = tuple(np.radians([-27.0, -18.0, -9.0, 0.0, 9.0, 18.0, 27.0]))
+    # the paper's benchmarks (config.BenchmarkTops, stated once there in cm and deg)
+    depths: tuple[float, ...] = tuple(_TOPS["depths_m"])
+    ranges: tuple[float, ...] = tuple(_TOPS["ranges_m"])
+    bearings: tuple[float, ...] = tuple(_TOPS["bearings_rad"])
     height: float = 0.085
     pitch: float = np.radians(25.0)
     hs: float = 0.01
@@ -44,8 +47,8 @@ class Table2Setup:
     seed: int = 0
     resolution: tuple[int, int] = (848, 480)
     spp: int = 4
-    top_size: float = 0.1
-    seabed_depth: float = 0.45
+    top_size: float = _TOPS["top_size_m"]
+    seabed_depth: float = _TOPS["seabed_depth_m"]
     chain: Chain = field(default_factory=lambda: Chain("multirow", DEFAULT_METHODS))
 
     @classmethod
