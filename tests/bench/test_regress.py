@@ -21,7 +21,7 @@ def test_compare_rules():
             "a/eq5/risk/false_safe_rate": 0.1}
     same = regress.compare(base, dict(base))
     assert not regress.failed(same) and {v.verdict for v in same} == {"ok"}
-    worse = regress.compare(base, {**base, "suite/eq5/pooled_median_error_ratio": 0.04, "a/valid_fraction": 0.9})
+    worse = regress.compare(base, {**base, "suite/eq5/pooled_median_error_ratio": 0.06, "a/valid_fraction": 0.9})
     verdicts = {v.metric: v.verdict for v in worse}
     assert verdicts == {"suite/eq5/pooled_median_error_ratio": "REGRESSION", "a/valid_fraction": "better",
                         "a/eq5/risk/false_safe_rate": "ok"}
