@@ -1,6 +1,7 @@
 """Albedo textures (scale, contrast, tiling) and the IR dot pattern."""
 
 import numpy as np
+from hypothesis import given, settings, strategies as st
 import pytest
 
 from simbench.render.textures import (DEFAULT_TEXTURE_SCALE_M, FX_PX, albedo_texture, dot_pattern,
@@ -100,3 +101,18 @@ def test_dot_pattern_deterministic_and_smooth():
     assert np.array_equal(a, dot_pattern(2, n_dots=2000, radius_px=1.5))
     assert not np.array_equal(a, dot_pattern(3, n_dots=2000, radius_px=1.5))
     assert (a > 0.5 * a.max()).sum() > 2000  # dots cover several pixels each, not single ones
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.sampled_from([-1.0, 0.0, 0.5, 2.0, 7.0]), min_size=2, max_size=40),
+       st.integers(0, 2**16))
+def test_equalize_is_the_stable_rank_whatever_the_ties(values, seed):
+    """Histogram equalization ranks values, ties in input order, exactly as a stable sort
+    does: the fast path is taken only where no two values tie."""
+    from simbench.render.textures import _equalize
+
+    rng = np.random.default_rng(seed)
+    for x in (np.array(values), rng.standard_normal(len(values))):
+        ranks = np.empty(x.size)
+        ranks[np.argsort(x, kind="stable")] = np.arange(x.size)
+        np.testing.assert_array_equal(_equalize(x), ranks / (x.size - 1))
