@@ -60,7 +60,7 @@ STAGES = (MATCHER, DEPTH_METHOD, HEAVE_ESTIMATOR, RISK_ASSESSOR)
 
 
 def _available(stage: Stage) -> str:
-    names = ", ".join(registered(stage.group)) or "none (is simbench installed? pip install -e .)"
+    names = ", ".join(stage.names()) or "none (is simbench installed? pip install -e .)"
     return f"available: {names}, or 'package.module:function'"
 
 
@@ -69,7 +69,7 @@ def target_of(stage: Stage, name: str) -> str:
     if ":" in name:
         return name
     try:
-        return registered(stage.group)[name]
+        return stage.targets()[name]
     except KeyError:
         raise ConfigError(f"{stage.field}: unknown name {name!r}; {_available(stage)}") from None
 

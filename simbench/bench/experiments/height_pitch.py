@@ -91,9 +91,8 @@ def run_case(cfg: dict, case_dir: Path) -> dict:
     out["top_depths_m"] = {str(o.obj_id): float(-o.top_z) for o in layout.obstacles if o.bottom_z < 0}
     out["kinds"] = {str(k): v for k, v in family_kinds(layout).items()}
     # the shallowest true depth the camera sees of each obstacle (its top, unless hidden)
-    seen_p = to_paper_frame(t.true_points, rig)[..., 2]
     out["seen_top_depths_m"] = {
-        str(k): float(np.min(seen_p[(t.object_ids == k) & t.valid]))
+        str(k): float(np.min(true_p[(t.object_ids == k) & t.valid]))
         for k in (o.obj_id for o in layout.obstacles if o.bottom_z < 0)
         if np.any((t.object_ids == k) & t.valid)}
     for m in chain.methods:
@@ -104,7 +103,7 @@ def run_case(cfg: dict, case_dir: Path) -> dict:
                   "pixels": error_stats(c.depth[m][under], true_p[under]),
                   "risk": obstacle_confusion(levels, predicted),
                   "risk_pixels": confusion(true_p[under], c.depth[m][under], PAPER_SCAN)}
-    true_depth = np.where(t.valid, to_paper_frame(t.true_points, rig)[..., 2], np.nan)
+    true_depth = np.where(t.valid, true_p, np.nan)
     judged = judged_obstacles(layout, t.object_ids, true_depth, rig, PAPER_SCAN)
     costs = dict(cfg["costs"])
     graded = assessments(c, rig, cfg["assessors"], PAPER_SCAN)
